@@ -1,0 +1,32 @@
+"""One exception type per domain.
+
+Every error windcam raises on purpose derives from :class:`WindcamError`; the CLI turns
+it into one red line on stderr and an exit code (``exit_code``: 2 for usage and
+configuration problems, 1 for bad data).
+"""
+
+from __future__ import annotations
+
+
+class WindcamError(Exception):
+    """Base class of every deliberate windcam error."""
+
+    exit_code: int = 1
+
+
+class ConfigError(WindcamError):
+    """A configuration file or option is invalid (unknown key, out-of-range value)."""
+
+    exit_code = 2
+
+
+class StationDataError(WindcamError):
+    """A weather-station file cannot be read or does not hold what was expected."""
+
+
+class FetchError(StationDataError):
+    """Downloading station data failed (HTTP error, HTML page, truncated body, timeout)."""
+
+
+class VideoError(WindcamError):
+    """A video cannot be decoded, is too short, or its start time cannot be found."""

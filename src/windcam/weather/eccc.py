@@ -1,0 +1,296 @@
+"""ECCC historical "bulk data" hourly CSV: every header variant, read into a WindSeries.
+
+Variants (see ``shared/data/eccc/SOURCES.md``):
+
+* **V1** (before Oct 2019): a metadata block (station name, coordinates, climate id,
+  legend), then ``"Date/Time","Year",…,"Data Quality",…`` (25 columns);
+* **V2** (Oct 2019 – Jan 2020): ``"Longitude (x)","Latitude (y)","Station Name",
+  "Climate ID","Date/Time",…`` (28 columns);
+* **V3** (2020 – early 2025): ``"Date/Time (LST)"`` and ``"Time (LST)"``, precipitation
+  columns added (30 columns);
+* **V4** (from Mar 2025): V3 plus a row ``"Flag"`` column after ``"Time (LST)"`` (31);
+
+plus files re-saved by Excel (``1/1/2019 0:00``, ``12:00:00 AM``, nothing quoted) and
+column subsets written by pandas. Times are Local Standard Time; they become UTC with the
+station's fixed LST offset.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import logging
+import os
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from windcam.errors import StationDataError
+from windcam.weather.lst import resolve_lst_offset
+from windcam.weather.series import StationInfo, WindSeries, sort_unique
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["read_bulk_hourly", "parse_bulk_hourly_text", "write_bulk_hourly_v4",
+           "decode_bytes", "V4_COLUMNS"]
+
+MISSING_FLAGS = frozenset({"M", "NA"})
+
+V4_COLUMNS = (
+    "Longitude (x)", "Latitude (y)", "Station Name", "Climate ID", "Date/Time (LST)", "Year",
+    "Month", "Day", "Time (LST)", "Flag", "Temp (°C)", "Temp Flag", "Dew Point Temp (°C)",
+    "Dew Point Temp Flag", "Rel Hum (%)", "Rel Hum Flag", "Precip. Amount (mm)",
+    "Precip. Amount Flag", "Wind Dir (10s deg)", "Wind Dir Flag", "Wind Spd (km/h)",
+    "Wind Spd Flag", "Visibility (km)", "Visibility Flag", "Stn Press (kPa)",
+    "Stn Press Flag", "Hmdx", "Hmdx Flag", "Wind Chill", "Wind Chill Flag", "Weather",
+)
+
+_DATE_COLUMNS = ("Date/Time (LST)", "Date/Time")
+_WANTED = {"Date/Time (LST)", "Date/Time", "Wind Spd (km/h)", "Wind Spd Flag",
+           "Wind Dir (10s deg)", "Wind Dir Flag", "Flag", "Longitude (x)", "Latitude (y)",
+           "Station Name", "Climate ID"}
+
+
+def decode_bytes(raw: bytes, *, source: str) -> str:
+    """Decode a station file: UTF-8 (BOM optional), falling back to cp1252."""
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        pass
+    try:
+        text = raw.decode("cp1252")
+    except UnicodeDecodeError as exc:
+        raise StationDataError(
+            f"{source}: not text in UTF-8 or cp1252 (byte {exc.object[exc.start]:#04x} at "
+            f"offset {exc.start})"
+        ) from None
+    logger.info("%s: decoded as cp1252 (not UTF-8)", source)
+    return text
+
+
+def _float_or_none(value: str | None) -> float | None:
+    try:
+        out = float(value) if value not in (None, "") else None
+    except ValueError:
+        return None
+    return out if out is not None and np.isfinite(out) else None
+
+
+def _metadata_block(lines: list[str]) -> dict[str, str]:
+    meta: dict[str, str] = {}
+    for row in csv.reader(lines):
+        if len(row) >= 2 and row[0].strip():
+            meta[row[0].strip()] = row[1].strip()
+    return meta
+
+
+def _is_daily(columns: list[str], source: str) -> bool:
+    return "Wind Spd (km/h)" not in columns and (
+        "Spd of Max Gust (km/h)" in columns or "Max Temp (°C)" in columns
+        or "_P1D" in os.path.basename(source)
+    )
+
+
+def parse_bulk_hourly_text(text: str, *, source: str = "<text>",
+                           lst_offset_h: float | None = None) -> WindSeries:
+    """Parse the text of an ECCC bulk hourly CSV (any variant) into a :class:`WindSeries`.
+
+    Parameters
+    ----------
+    text : str
+        Decoded file contents.
+    source : str
+        File name used in messages and metadata.
+    lst_offset_h : float, optional
+        LST offset from UTC in hours; overrides the one derived from the coordinates and
+        is required when the file has none.
+
+    Raises
+    ------
+    StationDataError
+        Not an hourly bulk file (daily files get a message of their own), unreadable
+        dates, or no way to know the LST offset.
+    """
+    # the table starts at the first line naming a Date/Time column
+    head_end = -1
+    pos = 0
+    for _ in range(64):
+        nl = text.find("\n", pos)
+        line = text[pos: nl if nl >= 0 else len(text)]
+        if "Date/Time" in line:
+            head_end = pos
+            break
+        if nl < 0:
+            break
+        pos = nl + 1
+    if head_end < 0:
+        raise StationDataError(
+            f"{source}: not an ECCC bulk CSV: no 'Date/Time' or 'Date/Time (LST)' header "
+            "line in the first 64 lines"
+        )
+    meta = _metadata_block(text[:head_end].splitlines()) if head_end else {}
+    nl = text.find("\n", head_end)
+    header_line = text[head_end: nl if nl >= 0 else len(text)]
+    columns = [c.strip() for c in next(csv.reader([header_line]), [])]
+    if _is_daily(columns, source):
+        raise StationDataError(
+            f"{source}: this is ECCC daily data (no 'Wind Spd (km/h)' column); wind labels "
+            "need hourly data: download with timeframe=1 (e.g. `windcam weather fetch`)"
+        )
+    date_col = next((c for c in _DATE_COLUMNS if c in columns), None)
+    if date_col is None or "Wind Spd (km/h)" not in columns:
+        missing = ([] if date_col else ["Date/Time (LST)"]) + (
+            [] if "Wind Spd (km/h)" in columns else ["Wind Spd (km/h)"])
+        shown = ", ".join(columns[:12])[:200] + (", …" if len(columns) > 12 else "")
+        raise StationDataError(f"{source}: missing column(s) {', '.join(missing)}; found {shown}")
+    if len(set(columns)) != len(columns):
+        raise StationDataError(f"{source}: duplicate column names in header {columns}")
+    usecols = [c for c in columns if c in _WANTED]
+    try:
+        frame = pd.read_csv(
+            io.StringIO(text[head_end:]), dtype=str, keep_default_na=False, usecols=usecols,
+            skip_blank_lines=True, engine="c", skipinitialspace=False,
+        )
+    except (pd.errors.ParserError, ValueError, csv.Error, IndexError) as exc:
+        raise StationDataError(f"{source}: malformed CSV table ({exc})") from None
+    frame.columns = [str(c).strip() for c in frame.columns]
+    if frame.empty:
+        raise StationDataError(f"{source}: the hourly table has no rows")
+
+    stamps = frame[date_col].str.strip()
+    if (stamps == "").any():
+        bad = int(np.flatnonzero((stamps == "").to_numpy())[0])
+        raise StationDataError(f"{source}: row {bad + 1} of the table has no {date_col!r} value")
+    first = stamps.iloc[0]
+    fmt = "%m/%d/%Y %H:%M" if "/" in first else "%Y-%m-%d %H:%M"
+    try:
+        local = pd.to_datetime(stamps, format=fmt)
+    except (ValueError, OverflowError) as exc:
+        raise StationDataError(
+            f"{source}: cannot read {date_col!r} values as {fmt!r} ({exc})"
+        ) from None
+
+    # station metadata: columns (V2+) or the header block (V1)
+    def first_value(col: str) -> str | None:
+        if col in frame.columns:
+            value = frame[col].iloc[0].strip()
+            return value or None
+        return None
+
+    lat = _float_or_none(first_value("Latitude (y)") or meta.get("Latitude"))
+    lon = _float_or_none(first_value("Longitude (x)") or meta.get("Longitude"))
+    if lat is not None and not -90 <= lat <= 90:
+        lat = None
+    if lon is not None and not -180 <= lon <= 180:
+        lon = None
+    name = first_value("Station Name") or meta.get("Station Name")
+    climate_id = first_value("Climate ID") or meta.get("Climate Identifier")
+    offset_h = resolve_lst_offset(lst_offset_h, lat, lon, source=source)
+
+    utc = (local - pd.Timedelta(hours=offset_h)).dt.tz_localize("UTC")
+    index = pd.DatetimeIndex(utc, name="time_utc").as_unit("ns")
+
+    raw_speed = frame["Wind Spd (km/h)"].str.strip()
+    speed_flag = (frame["Wind Spd Flag"].str.strip() if "Wind Spd Flag" in frame
+                  else pd.Series("", index=frame.index))
+    speed = np.array(pd.to_numeric(raw_speed, errors="coerce"), dtype=float)
+    unparsed = np.isnan(speed) & (raw_speed != "").to_numpy() & ~raw_speed.isin(MISSING_FLAGS).to_numpy()
+    if unparsed.any():
+        logger.warning("%s: %d wind values are not numbers (first %r); taken as missing",
+                       source, int(unparsed.sum()), raw_speed[unparsed].iloc[0])
+    speed[speed_flag.isin(MISSING_FLAGS).to_numpy()] = np.nan
+    speed[~np.isfinite(speed) | (speed < 0)] = np.nan
+
+    if "Wind Dir (10s deg)" in frame:
+        direction = np.array(pd.to_numeric(frame["Wind Dir (10s deg)"].str.strip(), errors="coerce"),
+                             dtype=float) * 10.0
+        if "Wind Dir Flag" in frame:
+            direction[frame["Wind Dir Flag"].str.strip().isin(MISSING_FLAGS).to_numpy()] = np.nan
+    else:
+        direction = np.full(len(frame), np.nan)
+    direction[(direction <= 0) | (direction > 360) | ~np.isfinite(direction)] = np.nan
+    direction[~(speed > 0)] = np.nan  # calm or missing: direction undefined
+
+    flag = speed_flag.to_numpy(dtype=object)
+    if "Flag" in frame:
+        row_flag = frame["Flag"].str.strip().to_numpy(dtype=object)
+        flag = np.where(flag == "", row_flag, flag)
+
+    data = pd.DataFrame(
+        {"wind_kmh": speed, "gust_kmh": np.full(len(frame), np.nan), "dir_deg": direction,
+         "flag": flag},
+        index=index,
+    )
+    data = sort_unique(data, source=source)
+
+    if "Data Quality" in columns or meta:
+        variant = "eccc-bulk-v1"
+    elif date_col == "Date/Time":
+        variant = "eccc-bulk-v2-excel" if "/" in first else "eccc-bulk-v2"
+    elif "Flag" in columns:
+        variant = "eccc-bulk-v4"
+    elif "Station Name" in columns:
+        variant = "eccc-bulk-v3"
+    else:
+        variant = "eccc-bulk-subset"
+    station = StationInfo(name=name, climate_id=climate_id, lat=lat, lon=lon,
+                          lst_offset_h=offset_h, source_format=variant, files=(source,))
+    logger.debug("%s: %s, %d rows, LST offset %+g h", source, variant, len(data), offset_h)
+    return WindSeries(data=data, station=station, cadence=pd.Timedelta(hours=1))
+
+
+def read_bulk_hourly(path: str | Path, *, lst_offset_h: float | None = None) -> WindSeries:
+    """Read one ECCC bulk hourly CSV file (see :func:`parse_bulk_hourly_text`)."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise StationDataError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    return parse_bulk_hourly_text(decode_bytes(raw, source=str(path)), source=str(path),
+                                  lst_offset_h=lst_offset_h)
+
+
+def write_bulk_hourly_v4(series: WindSeries, path: str | Path, *, province: str = "ON") -> Path:
+    """Write a series as an ECCC bulk hourly CSV in header variant V4 (atomically).
+
+    Times are written in the station's LST (``series.station.lst_offset_h``); wind speed
+    is rounded to whole km/h and direction to tens of degrees, as ECCC publishes them;
+    missing speeds get flag ``M``. Other columns are left blank (``Weather`` = ``NA``).
+    The file is UTF-8 with a BOM and CRLF line ends, every field quoted, like a download.
+    """
+    st = series.station
+    if st.lst_offset_h is None:
+        raise StationDataError("write_bulk_hourly_v4 needs station.lst_offset_h")
+    local = series.time_utc.tz_convert(None) + pd.Timedelta(hours=st.lst_offset_h)
+    w = series.wind_kmh
+    d = series.data["dir_deg"].to_numpy(float)
+    missing = np.isnan(w)
+    speed = np.where(missing, "", np.char.mod("%d", np.rint(np.nan_to_num(w)).astype(int)))
+    dir10 = np.rint(np.nan_to_num(d) / 10.0).astype(int)
+    dir10[dir10 == 0] = 36
+    direction = np.where(np.isnan(d) | (np.rint(np.nan_to_num(w)) == 0), "",
+                         np.char.mod("%d", dir10))
+    n = len(series)
+    cols: dict[str, object] = {c: [""] * n for c in V4_COLUMNS}
+    cols["Longitude (x)"] = [f"{st.lon:.2f}" if st.lon is not None else ""] * n
+    cols["Latitude (y)"] = [f"{st.lat:.2f}" if st.lat is not None else ""] * n
+    cols["Station Name"] = [st.name or ""] * n
+    cols["Climate ID"] = [st.climate_id or ""] * n
+    cols["Date/Time (LST)"] = local.strftime("%Y-%m-%d %H:%M")
+    cols["Year"] = local.strftime("%Y")
+    cols["Month"] = local.strftime("%m")
+    cols["Day"] = local.strftime("%d")
+    cols["Time (LST)"] = local.strftime("%H:%M")
+    cols["Wind Dir (10s deg)"] = direction
+    cols["Wind Spd (km/h)"] = speed
+    cols["Wind Spd Flag"] = np.where(missing, "M", series.data["flag"].to_numpy(object))
+    cols["Weather"] = ["NA"] * n
+    frame = pd.DataFrame(cols, columns=list(V4_COLUMNS))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    body = frame.to_csv(index=False, quoting=csv.QUOTE_ALL, lineterminator="\r\n")
+    tmp.write_bytes(body.encode("utf-8-sig"))
+    os.replace(tmp, path)
+    return path

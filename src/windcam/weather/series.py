@@ -1,0 +1,276 @@
+"""The one wind series every station source becomes.
+
+A :class:`WindSeries` is a UTC-indexed table with columns ``wind_kmh``, ``gust_kmh``,
+``dir_deg`` (float, NaN where undefined) and ``flag`` (str, ``""`` when none), plus the
+station it came from and its cadence. Missing observations stay in the table as NaN rows,
+so row counts match the source files; interpolation skips them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from windcam.errors import StationDataError
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["COLUMNS", "StationInfo", "WindSeries", "concat_series", "sort_unique", "infer_cadence"]
+
+#: Columns of :attr:`WindSeries.data`, in order.
+COLUMNS = ("wind_kmh", "gust_kmh", "dir_deg", "flag")
+
+
+@dataclass(frozen=True)
+class StationInfo:
+    """Where a series was measured.
+
+    Attributes
+    ----------
+    name : str or None
+        Station name as the source spells it.
+    climate_id : str or None
+        The 7-character MSC climate identifier.
+    station_id : str or None
+        The climate.weather.gc.ca ``stationID``.
+    lat, lon : float or None
+        Coordinates in decimal degrees (WGS84).
+    lst_offset_h : float or None
+        The fixed offset of Local Standard Time from UTC, in hours (e.g. -8 for PST);
+        None for sources whose times are already UTC.
+    source_format : str
+        Which reader produced the series (e.g. ``"eccc-bulk-v4"``, ``"swob-xml"``).
+    files : tuple of str
+        The files read.
+    """
+
+    name: str | None = None
+    climate_id: str | None = None
+    station_id: str | None = None
+    lat: float | None = None
+    lon: float | None = None
+    lst_offset_h: float | None = None
+    source_format: str = "unknown"
+    files: tuple[str, ...] = ()
+
+
+def _empty_frame() -> pd.DataFrame:
+    index = pd.DatetimeIndex([], tz="UTC", name="time_utc")
+    return pd.DataFrame(
+        {"wind_kmh": np.array([], float), "gust_kmh": np.array([], float),
+         "dir_deg": np.array([], float), "flag": np.array([], object)},
+        index=index,
+    )
+
+
+@dataclass(frozen=True)
+class WindSeries:
+    """A UTC-indexed wind series from one station.
+
+    Attributes
+    ----------
+    data : pandas.DataFrame
+        Index ``time_utc`` (tz-aware UTC, sorted, unique, nanosecond resolution);
+        columns ``wind_kmh``, ``gust_kmh``, ``dir_deg`` (float64, km/h and degrees
+        from north; NaN = missing or undefined) and ``flag`` (str).
+    station : StationInfo
+        Station metadata.
+    cadence : pandas.Timedelta
+        Nominal spacing of observations (1 h for ECCC hourly files).
+    """
+
+    data: pd.DataFrame = field(default_factory=_empty_frame)
+    station: StationInfo = field(default_factory=StationInfo)
+    cadence: pd.Timedelta = pd.Timedelta(hours=1)
+
+    def __post_init__(self) -> None:
+        idx = self.data.index
+        if not isinstance(idx, pd.DatetimeIndex) or idx.tz is None:
+            raise StationDataError("WindSeries index must be a tz-aware DatetimeIndex in UTC")
+        if list(self.data.columns) != list(COLUMNS):
+            raise StationDataError(
+                f"WindSeries columns must be {list(COLUMNS)}, got {list(self.data.columns)}"
+            )
+        if not idx.is_monotonic_increasing or idx.has_duplicates:
+            raise StationDataError("WindSeries index must be sorted and unique")
+
+    # ------------------------------------------------------------------ basic facts
+    def __len__(self) -> int:
+        return len(self.data)
+
+    @property
+    def time_utc(self) -> pd.DatetimeIndex:
+        """Observation instants (UTC)."""
+        return self.data.index  # type: ignore[return-value]
+
+    @property
+    def wind_kmh(self) -> np.ndarray:
+        """Mean wind speed, km/h, shape (n,)."""
+        return self.data["wind_kmh"].to_numpy(dtype=float)
+
+    @property
+    def n_missing(self) -> int:
+        """Rows whose wind speed is missing (NaN)."""
+        return int(np.isnan(self.wind_kmh).sum())
+
+    @property
+    def n_valid(self) -> int:
+        """Rows with a wind speed."""
+        return len(self) - self.n_missing
+
+    @property
+    def n_calm(self) -> int:
+        """Rows with a wind speed of exactly 0 km/h."""
+        return int((self.wind_kmh == 0).sum())
+
+    @property
+    def n_estimated(self) -> int:
+        """Rows flagged ``E`` (estimated)."""
+        return int((self.data["flag"] == "E").sum())
+
+    def summary(self) -> dict[str, object]:
+        """Facts a user checks first: station, UTC range, cadence, counts, mean and max."""
+        w = self.wind_kmh
+        valid = w[~np.isnan(w)]
+        n = len(self)
+        first = self.time_utc[0].isoformat().replace("+00:00", "Z") if n else None
+        last = self.time_utc[-1].isoformat().replace("+00:00", "Z") if n else None
+        return {
+            "station": self.station.name,
+            "climate_id": self.station.climate_id,
+            "lat": self.station.lat,
+            "lon": self.station.lon,
+            "lst_offset_h": self.station.lst_offset_h,
+            "source_format": self.station.source_format,
+            "files": list(self.station.files),
+            "first_utc": first,
+            "last_utc": last,
+            "cadence_s": self.cadence.total_seconds(),
+            "rows": n,
+            "valid": int(valid.size),
+            "missing": n - int(valid.size),
+            "missing_pct": 100.0 * (n - valid.size) / n if n else 0.0,
+            "calm": self.n_calm,
+            "calm_pct": 100.0 * self.n_calm / valid.size if valid.size else 0.0,
+            "estimated": self.n_estimated,
+            "mean_wind_kmh": float(valid.mean()) if valid.size else None,
+            "max_wind_kmh": float(valid.max()) if valid.size else None,
+        }
+
+    # ------------------------------------------------------------------ interpolation
+    def at(self, times: object, *, column: str = "wind_kmh",
+           max_gap: pd.Timedelta | str | None = None) -> np.ndarray:
+        """Linear interpolation of ``column`` at UTC instants.
+
+        Parameters
+        ----------
+        times : array-like of datetime64 / Timestamps / ISO strings, shape (m,)
+            Query instants; naive values are taken as UTC.
+        column : str
+            ``"wind_kmh"`` (default) or ``"gust_kmh"``.
+        max_gap : Timedelta or str, optional
+            Longest span between two valid observations across which to interpolate;
+            default 2 × :attr:`cadence`.
+
+        Returns
+        -------
+        numpy.ndarray of float64, shape (m,)
+            Interpolated values; NaN outside the series' valid range or inside a gap
+            longer than ``max_gap``. Exact (no rounding of the instants: integer
+            nanosecond arithmetic) at the observation instants themselves.
+        """
+        if column not in ("wind_kmh", "gust_kmh"):
+            raise ValueError(f"column must be 'wind_kmh' or 'gust_kmh', got {column!r}")
+        gap = pd.Timedelta(max_gap) if max_gap is not None else 2 * self.cadence
+        q = pd.DatetimeIndex(pd.to_datetime(times, utc=True)).as_unit("ns").asi8
+        values = self.data[column].to_numpy(dtype=float)
+        ok = ~np.isnan(values)
+        t = self.time_utc.as_unit("ns").asi8[ok]
+        v = values[ok]
+        out = np.full(q.shape, np.nan)
+        if t.size == 0:
+            return out
+        i = np.searchsorted(t, q, side="right") - 1
+        exact = (i >= 0) & (t[np.clip(i, 0, None)] == q)
+        out[exact] = v[i[exact]]
+        inside = (i >= 0) & (i < t.size - 1) & ~exact
+        j = i[inside]
+        span = t[j + 1] - t[j]
+        within = span <= gap.value
+        frac = (q[inside] - t[j]) / span
+        res = v[j] + frac * (v[j + 1] - v[j])
+        res[~within] = np.nan
+        out[inside] = res
+        return out
+
+    # ------------------------------------------------------------------ aggregates
+    def resample(self, rule: str = "10min") -> pd.DataFrame:
+        """Block means of wind and gust (and max gust) over ``rule`` bins (left-closed)."""
+        frame = self.data[["wind_kmh", "gust_kmh"]]
+        out = frame.resample(rule).mean()
+        out["gust_max_kmh"] = frame["gust_kmh"].resample(rule).max()
+        out["n"] = frame["wind_kmh"].resample(rule).count()
+        return out
+
+    def rolling(self, window: str = "10min") -> pd.Series:
+        """Trailing time-based rolling mean of wind speed (km/h) over ``window``."""
+        return self.data["wind_kmh"].rolling(window, min_periods=1).mean()
+
+    def with_station(self, **changes: object) -> WindSeries:
+        """A copy with station metadata fields replaced."""
+        return dataclasses.replace(self, station=dataclasses.replace(self.station, **changes))
+
+
+def infer_cadence(index: pd.DatetimeIndex, default: pd.Timedelta) -> pd.Timedelta:
+    """Median spacing of ``index``, or ``default`` with fewer than two instants."""
+    if len(index) < 2:
+        return default
+    diffs = np.diff(index.as_unit("ns").asi8)
+    return pd.Timedelta(int(np.median(diffs)), unit="ns")
+
+
+def sort_unique(frame: pd.DataFrame, *, source: str) -> pd.DataFrame:
+    """Sort by time; drop rows repeated exactly; rows that differ at one instant are an error."""
+    if not frame.index.is_monotonic_increasing:
+        frame = frame.sort_index(kind="stable")
+    if not frame.index.has_duplicates:
+        return frame
+    distinct = frame[frame.index.duplicated(keep=False)].reset_index().drop_duplicates()
+    clash = distinct["time_utc"][distinct["time_utc"].duplicated()]
+    if len(clash):
+        first = clash.iloc[0].isoformat().replace("+00:00", "Z")
+        raise StationDataError(
+            f"{source}: {len(clash)} instant(s) with different values, first at {first}"
+        )
+    return frame[~frame.index.duplicated(keep="first")]
+
+
+def concat_series(parts: Sequence[WindSeries]) -> WindSeries:
+    """Join several series of one station into one (sorted, duplicates removed).
+
+    Raises
+    ------
+    StationDataError
+        The parts come from different stations, or they overlap with different values.
+    """
+    if not parts:
+        raise StationDataError("no station series to combine")
+    if len(parts) == 1:
+        return parts[0]
+    ids = {p.station.climate_id for p in parts if p.station.climate_id}
+    if len(ids) > 1:
+        files = ", ".join(f for p in parts for f in p.station.files)
+        raise StationDataError(
+            f"files from different stations ({', '.join(sorted(ids))}) cannot be combined: {files}"
+        )
+    files = ", ".join(f for p in parts for f in p.station.files)
+    frame = sort_unique(pd.concat([p.data for p in parts]), source=files)
+    first = parts[0].station
+    station = dataclasses.replace(first, files=tuple(f for p in parts for f in p.station.files))
+    cadence = infer_cadence(frame.index, parts[0].cadence)  # type: ignore[arg-type]
+    return WindSeries(data=frame, station=station, cadence=cadence)
