@@ -13,7 +13,6 @@ import sys
 from pathlib import Path
 from typing import Annotated, Optional
 
-import click
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -54,7 +53,7 @@ def _root(
                         handlers=[RichHandler(console=err_console, show_path=False, show_time=False)])
 
 
-def _weather_config(config: Path | None, lst_offset: float | None):  # noqa: ANN202
+def _weather_config(config: Path | None, lst_offset: float | None):
     from windcam.config import load_config, validate_config
     from windcam.weather.config import WeatherConfig
 
@@ -180,7 +179,7 @@ def weather_fetch(
             paths = fetch_geomet_hourly(out, climate_id=climate_id, start=start.date(),
                                         end=end.date(), config=cfg, progress=progress)
     for p in paths:
-        console.print(str(p))
+        typer.echo(str(p))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -188,15 +187,10 @@ def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     command = typer.main.get_command(app)
     try:
-        command.main(args=args, prog_name="windcam", standalone_mode=False)
-    except click.exceptions.Exit as exc:
-        return exc.exit_code
-    except click.ClickException as exc:
-        exc.show(file=sys.stderr)
-        return exc.exit_code
-    except click.exceptions.Abort:
-        err_console.print("[red]aborted[/red]")
-        return 130
+        # standalone mode: typer/click print usage errors themselves and exit 2
+        command.main(args=args, prog_name="windcam", standalone_mode=True)
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     except WindcamError as exc:
         if _state["debug"] or "--debug" in args:
             raise

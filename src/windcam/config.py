@@ -28,7 +28,7 @@ from windcam.errors import ConfigError
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["StageConfig", "load_config", "validate_config", "dump_config"]
+__all__ = ["StageConfig", "dump_config", "load_config", "validate_config"]
 
 
 class StageConfig(BaseModel):

@@ -6,7 +6,7 @@ from pydantic import Field
 
 from windcam.config import StageConfig
 
-__all__ = ["WeatherConfig", "FetchConfig"]
+__all__ = ["FetchConfig", "WeatherConfig"]
 
 
 class WeatherConfig(StageConfig):

@@ -28,12 +28,17 @@ import pandas as pd
 
 from windcam.errors import StationDataError
 from windcam.weather.lst import resolve_lst_offset
-from windcam.weather.series import StationInfo, WindSeries, sort_unique
+from windcam.weather.series import StationInfo, WindSeries, reader_guard, sort_unique
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["read_bulk_hourly", "parse_bulk_hourly_text", "write_bulk_hourly_v4",
-           "decode_bytes", "V4_COLUMNS"]
+__all__ = [
+    "V4_COLUMNS",
+    "decode_bytes",
+    "parse_bulk_hourly_text",
+    "read_bulk_hourly",
+    "write_bulk_hourly_v4",
+]
 
 MISSING_FLAGS = frozenset({"M", "NA"})
 
@@ -47,9 +52,14 @@ V4_COLUMNS = (
 )
 
 _DATE_COLUMNS = ("Date/Time (LST)", "Date/Time")
-_WANTED = {"Date/Time (LST)", "Date/Time", "Wind Spd (km/h)", "Wind Spd Flag",
-           "Wind Dir (10s deg)", "Wind Dir Flag", "Flag", "Longitude (x)", "Latitude (y)",
-           "Station Name", "Climate ID"}
+_DATA_COLUMNS = {"Date/Time (LST)", "Date/Time", "Wind Spd (km/h)", "Wind Spd Flag",
+                 "Wind Dir (10s deg)", "Wind Dir Flag", "Flag"}
+_MISSING_LIST = sorted(MISSING_FLAGS)
+
+
+def _numbers(values: np.ndarray) -> np.ndarray:
+    """Strings to float64 (a writable copy); anything not a number becomes NaN."""
+    return np.array(pd.to_numeric(values, errors="coerce"), dtype=float)
 
 
 def decode_bytes(raw: bytes, *, source: str) -> str:
@@ -92,6 +102,7 @@ def _is_daily(columns: list[str], source: str) -> bool:
     )
 
 
+@reader_guard
 def parse_bulk_hourly_text(text: str, *, source: str = "<text>",
                            lst_offset_h: float | None = None) -> WindSeries:
     """Parse the text of an ECCC bulk hourly CSV (any variant) into a :class:`WindSeries`.
@@ -146,37 +157,35 @@ def parse_bulk_hourly_text(text: str, *, source: str = "<text>",
         raise StationDataError(f"{source}: missing column(s) {', '.join(missing)}; found {shown}")
     if len(set(columns)) != len(columns):
         raise StationDataError(f"{source}: duplicate column names in header {columns}")
-    usecols = [c for c in columns if c in _WANTED]
+    usecols = [c for c in columns if c in _DATA_COLUMNS]
+    body = text[head_end:]
     try:
-        frame = pd.read_csv(
-            io.StringIO(text[head_end:]), dtype=str, keep_default_na=False, usecols=usecols,
-            skip_blank_lines=True, engine="c", skipinitialspace=False,
-        )
+        frame = pd.read_csv(io.StringIO(body), dtype=object, keep_default_na=False, usecols=usecols,
+                            skip_blank_lines=True, engine="c")
     except (pd.errors.ParserError, ValueError, csv.Error, IndexError) as exc:
         raise StationDataError(f"{source}: malformed CSV table ({exc})") from None
-    frame.columns = [str(c).strip() for c in frame.columns]
     if frame.empty:
         raise StationDataError(f"{source}: the hourly table has no rows")
+    frame.columns = [str(c).strip() for c in frame.columns]
+    col = {c: frame[c].to_numpy(dtype=object) for c in frame.columns}
 
-    stamps = frame[date_col].str.strip()
+    stamps = np.char.strip(col[date_col].astype(str))
     if (stamps == "").any():
-        bad = int(np.flatnonzero((stamps == "").to_numpy())[0])
+        bad = int(np.flatnonzero(stamps == "")[0])
         raise StationDataError(f"{source}: row {bad + 1} of the table has no {date_col!r} value")
-    first = stamps.iloc[0]
+    first = str(stamps[0])
     fmt = "%m/%d/%Y %H:%M" if "/" in first else "%Y-%m-%d %H:%M"
     try:
-        local = pd.to_datetime(stamps, format=fmt)
+        local = pd.DatetimeIndex(pd.to_datetime(stamps, format=fmt))
     except (ValueError, OverflowError) as exc:
-        raise StationDataError(
-            f"{source}: cannot read {date_col!r} values as {fmt!r} ({exc})"
-        ) from None
+        raise StationDataError(f"{source}: cannot read {date_col!r} values as {fmt!r} ({exc})") from None
 
-    # station metadata: columns (V2+) or the header block (V1)
-    def first_value(col: str) -> str | None:
-        if col in frame.columns:
-            value = frame[col].iloc[0].strip()
-            return value or None
-        return None
+    # station metadata: the first data row (V2+) or the header block (V1)
+    lines = body.split("\n", 2)
+    first_row = dict(zip(columns, next(csv.reader([lines[1] if len(lines) > 1 else ""]), []), strict=False))
+
+    def first_value(name: str) -> str | None:
+        return first_row.get(name, "").strip() or None
 
     lat = _float_or_none(first_value("Latitude (y)") or meta.get("Latitude"))
     lon = _float_or_none(first_value("Longitude (x)") or meta.get("Longitude"))
@@ -188,37 +197,34 @@ def parse_bulk_hourly_text(text: str, *, source: str = "<text>",
     climate_id = first_value("Climate ID") or meta.get("Climate Identifier")
     offset_h = resolve_lst_offset(lst_offset_h, lat, lon, source=source)
 
-    utc = (local - pd.Timedelta(hours=offset_h)).dt.tz_localize("UTC")
-    index = pd.DatetimeIndex(utc, name="time_utc").as_unit("ns")
+    index = (local - pd.Timedelta(hours=offset_h)).tz_localize("UTC").as_unit("ns").rename("time_utc")
 
-    raw_speed = frame["Wind Spd (km/h)"].str.strip()
-    speed_flag = (frame["Wind Spd Flag"].str.strip() if "Wind Spd Flag" in frame
-                  else pd.Series("", index=frame.index))
-    speed = np.array(pd.to_numeric(raw_speed, errors="coerce"), dtype=float)
-    unparsed = np.isnan(speed) & (raw_speed != "").to_numpy() & ~raw_speed.isin(MISSING_FLAGS).to_numpy()
+    n = len(frame)
+    blank = np.full(n, "", dtype=object)
+    raw_speed = col["Wind Spd (km/h)"]
+    speed_flag = col.get("Wind Spd Flag", blank)
+    speed = _numbers(raw_speed)
+    unparsed = np.isnan(speed) & (raw_speed != "") & ~np.isin(raw_speed, _MISSING_LIST)
     if unparsed.any():
         logger.warning("%s: %d wind values are not numbers (first %r); taken as missing",
-                       source, int(unparsed.sum()), raw_speed[unparsed].iloc[0])
-    speed[speed_flag.isin(MISSING_FLAGS).to_numpy()] = np.nan
+                       source, int(unparsed.sum()), raw_speed[unparsed][0])
+    speed[np.isin(speed_flag, _MISSING_LIST)] = np.nan
     speed[~np.isfinite(speed) | (speed < 0)] = np.nan
 
-    if "Wind Dir (10s deg)" in frame:
-        direction = np.array(pd.to_numeric(frame["Wind Dir (10s deg)"].str.strip(), errors="coerce"),
-                             dtype=float) * 10.0
-        if "Wind Dir Flag" in frame:
-            direction[frame["Wind Dir Flag"].str.strip().isin(MISSING_FLAGS).to_numpy()] = np.nan
+    if "Wind Dir (10s deg)" in col:
+        direction = _numbers(col["Wind Dir (10s deg)"]) * 10.0
+        direction[np.isin(col.get("Wind Dir Flag", blank), _MISSING_LIST)] = np.nan
     else:
-        direction = np.full(len(frame), np.nan)
-    direction[(direction <= 0) | (direction > 360) | ~np.isfinite(direction)] = np.nan
+        direction = np.full(n, np.nan)
+    direction[~((direction > 0) & (direction <= 360))] = np.nan
     direction[~(speed > 0)] = np.nan  # calm or missing: direction undefined
 
-    flag = speed_flag.to_numpy(dtype=object)
-    if "Flag" in frame:
-        row_flag = frame["Flag"].str.strip().to_numpy(dtype=object)
-        flag = np.where(flag == "", row_flag, flag)
+    flag = speed_flag
+    if "Flag" in col:
+        flag = np.where(flag == "", col["Flag"], flag)
 
     data = pd.DataFrame(
-        {"wind_kmh": speed, "gust_kmh": np.full(len(frame), np.nan), "dir_deg": direction,
+        {"wind_kmh": speed, "gust_kmh": np.full(n, np.nan), "dir_deg": direction,
          "flag": flag},
         index=index,
     )

@@ -25,6 +25,8 @@ import urllib.request
 from collections.abc import Callable
 from pathlib import Path
 
+import pandas as pd
+
 from windcam.errors import FetchError, StationDataError
 from windcam.weather.config import FetchConfig
 from windcam.weather.eccc import decode_bytes, parse_bulk_hourly_text
@@ -32,8 +34,14 @@ from windcam.weather.geomet import parse_geojson
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["bulk_hourly_url", "geomet_url", "fetch_bulk_hourly", "fetch_geomet_hourly",
-           "months_between", "download"]
+__all__ = [
+    "bulk_hourly_url",
+    "download",
+    "fetch_bulk_hourly",
+    "fetch_geomet_hourly",
+    "geomet_url",
+    "months_between",
+]
 
 Progress = Callable[[str, int, int], None]
 USER_AGENT = "windcam (visual anemometry; +station-data fetcher)"
@@ -98,7 +106,7 @@ def download(url: str, *, config: FetchConfig, validate: Callable[[bytes], None]
             time.sleep(delay)
         request = urllib.request.Request(url, headers={"User-Agent": USER_AGENT})
         try:
-            with urllib.request.urlopen(request, timeout=config.timeout_s) as response:  # noqa: S310
+            with urllib.request.urlopen(request, timeout=config.timeout_s) as response:
                 body = response.read()
             if _is_html(body):
                 raise FetchError(
@@ -110,7 +118,7 @@ def download(url: str, *, config: FetchConfig, validate: Callable[[bytes], None]
             last = f"HTTP {exc.code} {exc.reason}"
             if exc.code < 500 and exc.code != 429:
                 raise FetchError(f"{url}: HTTP {exc.code} {exc.reason}") from None
-        except (TimeoutError, socket.timeout):
+        except TimeoutError:
             last = f"timed out after {config.timeout_s:g} s"
         except http.client.IncompleteRead as exc:
             last = f"truncated body ({len(exc.partial)} bytes of {len(exc.partial) + (exc.expected or 0)})"
@@ -135,7 +143,7 @@ def _atomic_write(path: Path, body: bytes) -> None:
         tmp.unlink(missing_ok=True)
 
 
-def _validate_bulk(body: bytes, *, source: str) -> None:
+def _validate_bulk(body: bytes, *, source: str, year: int, month: int) -> None:
     text = decode_bytes(body, source=source)
     stripped = text.rstrip("\r\n")
     if not text.endswith("\n") or not stripped:
@@ -145,9 +153,14 @@ def _validate_bulk(body: bytes, *, source: str) -> None:
     if len(lines) < 2 or last.count('","') != header.count('","'):
         raise _Retryable("last row is incomplete (truncated)")
     try:
-        parse_bulk_hourly_text(text, source=source)
+        series = parse_bulk_hourly_text(text, source=source)
     except StationDataError as exc:
         raise FetchError(f"downloaded data is not a valid hourly file: {exc}") from None
+    offset = pd.Timedelta(hours=series.station.lst_offset_h or 0.0)
+    first_local = series.time_utc[0].tz_convert(None) + offset
+    if (first_local.year, first_local.month) != (year, month):
+        raise FetchError(f"{source}: expected data for {month:02d}-{year}, the server sent "
+                         f"{first_local.month:02d}-{first_local.year}")
 
 
 def _cached_ok(path: Path, validate: Callable[[bytes], None]) -> bool:
@@ -178,8 +191,8 @@ def fetch_bulk_hourly(out_dir: str | Path, *, start: dt.date, end: dt.date,
     for k, (year, month) in enumerate(months):
         path = out_dir / f"en_climate_hourly_{key}_{month:02d}-{year}_P1H.csv"
 
-        def validate(body: bytes, _p: Path = path) -> None:
-            _validate_bulk(body, source=str(_p))
+        def validate(body: bytes, _p: Path = path, _y: int = year, _m: int = month) -> None:
+            _validate_bulk(body, source=str(_p), year=_y, month=_m)
 
         if _cached_ok(path, validate):
             logger.info("%s: cached", path)

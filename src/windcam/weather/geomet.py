@@ -21,11 +21,11 @@ import pandas as pd
 
 from windcam.errors import StationDataError
 from windcam.weather.eccc import MISSING_FLAGS
-from windcam.weather.series import StationInfo, WindSeries, infer_cadence, sort_unique
+from windcam.weather.series import StationInfo, WindSeries, infer_cadence, reader_guard, sort_unique
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["parse_swob_xml", "parse_geojson", "parse_geomet_csv", "SWOB_SPEED_KEYS"]
+__all__ = ["SWOB_SPEED_KEYS", "parse_geojson", "parse_geomet_csv", "parse_swob_xml"]
 
 #: SWOB wind-speed elements, most preferred first, with their averaging period.
 SWOB_SPEED_KEYS = (
@@ -100,6 +100,7 @@ def _swob_cadence(source: str) -> pd.Timedelta:
     return pd.Timedelta(minutes=1) if "minute" in source.lower() else pd.Timedelta(hours=1)
 
 
+@reader_guard
 def parse_swob_xml(text: str | bytes, *, source: str = "<swob>") -> WindSeries:
     """Parse a SWOB-ML XML document (one or more observations)."""
     try:
@@ -163,6 +164,7 @@ def _coords(feature: Mapping[str, Any]) -> tuple[float | None, float | None]:
     return None, None
 
 
+@reader_guard
 def parse_geojson(doc: Any, *, source: str = "<geojson>") -> WindSeries:
     """Parse GeoMet ``climate-hourly`` or ``swob-realtime`` GeoJSON (already decoded)."""
     feats = _features(doc, source=source)
@@ -203,6 +205,7 @@ def parse_geojson(doc: Any, *, source: str = "<geojson>") -> WindSeries:
     )
 
 
+@reader_guard
 def parse_geomet_csv(text: str, *, source: str = "<csv>") -> WindSeries:
     """Parse the CSV form of GeoMet ``climate-hourly`` items (column ``UTC_DATE``)."""
     try:

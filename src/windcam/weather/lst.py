@@ -15,7 +15,7 @@ __all__ = ["lst_offset_from_coords", "resolve_lst_offset"]
 
 
 @functools.lru_cache(maxsize=1)
-def _finder():  # noqa: ANN202 - third-party type
+def _finder():
     from timezonefinder import TimezoneFinder
 
     return TimezoneFinder()

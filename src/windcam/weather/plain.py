@@ -15,9 +15,9 @@ import numpy as np
 import pandas as pd
 
 from windcam.errors import StationDataError
-from windcam.weather.series import COLUMNS, StationInfo, WindSeries, infer_cadence, sort_unique
+from windcam.weather.series import COLUMNS, StationInfo, WindSeries, infer_cadence, reader_guard, sort_unique
 
-__all__ = ["parse_plain_csv", "write_plain_csv", "format_utc"]
+__all__ = ["format_utc", "parse_plain_csv", "write_plain_csv"]
 
 
 def format_utc(index: pd.DatetimeIndex) -> np.ndarray:
@@ -28,7 +28,7 @@ def format_utc(index: pd.DatetimeIndex) -> np.ndarray:
     out = np.array([w + "Z" for w in whole], dtype=object)
     sub = frac != 0
     if sub.any():
-        out[sub] = [w + "." + f"{f:09d}".rstrip("0") + "Z" for w, f in zip(whole[sub], frac[sub])]
+        out[sub] = [w + "." + f"{f:09d}".rstrip("0") + "Z" for w, f in zip(whole[sub], frac[sub], strict=True)]
     return out
 
 
@@ -45,6 +45,7 @@ def write_plain_csv(series: WindSeries, path: str | Path) -> Path:
     return path
 
 
+@reader_guard
 def parse_plain_csv(text: str, *, source: str = "<csv>") -> WindSeries:
     """Parse a plain UTC wind CSV; naive times are taken as UTC."""
     try:

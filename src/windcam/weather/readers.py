@@ -11,11 +11,11 @@ from windcam.errors import StationDataError
 from windcam.weather.eccc import decode_bytes, parse_bulk_hourly_text
 from windcam.weather.geomet import parse_geojson, parse_geomet_csv, parse_swob_xml
 from windcam.weather.plain import parse_plain_csv
-from windcam.weather.series import WindSeries, concat_series
+from windcam.weather.series import WindSeries, concat_series, reader_guard
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["read_station_file", "read_station_files", "parse_station_bytes", "FORMATS"]
+__all__ = ["FORMATS", "parse_station_bytes", "read_station_file", "read_station_files"]
 
 FORMATS = ("ECCC bulk hourly CSV (V1-V4, Excel re-saved, column subsets)",
            "GeoMet climate-hourly GeoJSON or CSV", "SWOB-ML XML", "swob-realtime GeoJSON",
@@ -30,16 +30,10 @@ def parse_station_bytes(raw: bytes, *, source: str, lst_offset_h: float | None =
     StationDataError
         For anything that is not a readable station file; no other exception escapes.
     """
-    try:
-        return _dispatch(raw, source=source, lst_offset_h=lst_offset_h)
-    except StationDataError:
-        raise
-    except (ValueError, TypeError, KeyError, IndexError, AttributeError, OverflowError,
-            RecursionError, UnicodeError) as exc:  # a reader met input it did not expect
-        logger.debug("reader failed on %s", source, exc_info=True)
-        raise StationDataError(f"{source}: unreadable station data ({type(exc).__name__}: {exc})") from None
+    return _dispatch(raw, source=source, lst_offset_h=lst_offset_h)
 
 
+@reader_guard
 def _dispatch(raw: bytes, *, source: str, lst_offset_h: float | None) -> WindSeries:
     text = decode_bytes(raw, source=source)
     head = text.lstrip()[:4096]

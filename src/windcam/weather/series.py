@@ -8,9 +8,11 @@ so row counts match the source files; interpolation skips them.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import functools
 import logging
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,7 +22,15 @@ from windcam.errors import StationDataError
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["COLUMNS", "StationInfo", "WindSeries", "concat_series", "sort_unique", "infer_cadence"]
+__all__ = [
+    "COLUMNS",
+    "StationInfo",
+    "WindSeries",
+    "concat_series",
+    "infer_cadence",
+    "reader_guard",
+    "sort_unique",
+]
 
 #: Columns of :attr:`WindSeries.data`, in order.
 COLUMNS = ("wind_kmh", "gust_kmh", "dir_deg", "flag")
@@ -187,7 +197,7 @@ class WindSeries:
         if column not in ("wind_kmh", "gust_kmh"):
             raise ValueError(f"column must be 'wind_kmh' or 'gust_kmh', got {column!r}")
         gap = pd.Timedelta(max_gap) if max_gap is not None else 2 * self.cadence
-        q = pd.DatetimeIndex(pd.to_datetime(times, utc=True)).as_unit("ns").asi8
+        q = _as_utc_ns(times)
         values = self.data[column].to_numpy(dtype=float)
         ok = ~np.isnan(values)
         t = self.time_utc.as_unit("ns").asi8[ok]
@@ -224,6 +234,42 @@ class WindSeries:
     def with_station(self, **changes: object) -> WindSeries:
         """A copy with station metadata fields replaced."""
         return dataclasses.replace(self, station=dataclasses.replace(self.station, **changes))
+
+
+def _as_utc_ns(times: object) -> np.ndarray:
+    """Instants as int64 nanoseconds since the epoch (UTC); naive values are UTC."""
+    if isinstance(times, (str, pd.Timestamp)):
+        times = [times]
+    arr = np.asarray(times)
+    if arr.dtype.kind in "OU" and arr.size and isinstance(arr.flat[0], str):
+        idx = pd.to_datetime(arr, utc=True, format="ISO8601")
+    else:
+        idx = pd.to_datetime(times, utc=True)
+    return pd.DatetimeIndex(idx).as_unit("ns").asi8
+
+
+def reader_guard(fn: Callable[..., WindSeries]) -> Callable[..., WindSeries]:
+    """Make a reader raise only :class:`StationDataError`, whatever bytes it is fed.
+
+    Readers check what they expect and say so; this catches what slips past (a parser
+    library's own exception on input nobody imagined) and names the source.
+    """
+
+    @functools.wraps(fn)
+    def wrapper(*args: object, **kwargs: object) -> WindSeries:
+        try:
+            return fn(*args, **kwargs)
+        except StationDataError:
+            raise
+        except (ValueError, TypeError, KeyError, IndexError, AttributeError, OverflowError,
+                RecursionError, UnicodeError, MemoryError, csv.Error) as exc:
+            source = kwargs.get("source", "<input>")
+            logger.debug("reader %s failed on %s", fn.__name__, source, exc_info=True)
+            raise StationDataError(
+                f"{source}: unreadable station data ({type(exc).__name__}: {exc})"
+            ) from None
+
+    return wrapper
 
 
 def infer_cadence(index: pd.DatetimeIndex, default: pd.Timedelta) -> pd.Timedelta:

@@ -1,0 +1,98 @@
+"""Shared fixtures: the real data in ../shared/data, a local HTTP server."""
+
+from __future__ import annotations
+
+import http.server
+import threading
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+ECCC = SHARED_DATA / "eccc"
+
+
+@pytest.fixture(scope="session")
+def eccc_dir() -> Path:
+    if not ECCC.is_dir():
+        pytest.skip(f"real ECCC fixtures not found at {ECCC}")
+    return ECCC
+
+
+@dataclass
+class Reply:
+    """One scripted HTTP answer."""
+
+    status: int = 200
+    body: bytes = b""
+    headers: dict[str, str] = field(default_factory=dict)
+    delay_s: float = 0.0
+    content_length: int | None = None  # announce this length (to fake truncation)
+
+
+@dataclass
+class LocalServer:
+    """An HTTP server on 127.0.0.1 answering from a script; records every request."""
+
+    url: str
+    routes: dict[str, list[Reply]]
+    requests: list[str]
+
+    def script(self, path: str, *replies: Reply) -> None:
+        """Answer ``path`` with these replies in turn (the last one repeats)."""
+        self.routes[path] = list(replies)
+
+    def serve(self, path: str, answer: Callable[[str], Reply]) -> None:
+        """Answer ``path`` with ``answer(full request path with query)``."""
+        self.routes[path] = answer  # type: ignore[assignment]
+
+    def hits(self, path: str) -> int:
+        return sum(1 for r in self.requests if r.split("?")[0] == path)
+
+
+@pytest.fixture
+def http_server() -> Iterator[LocalServer]:
+    routes: dict[str, list[Reply]] = {}
+    requests: list[str] = []
+
+    class Handler(http.server.BaseHTTPRequestHandler):
+        def log_message(self, *args: object) -> None:  # quiet
+            pass
+
+        def do_GET(self) -> None:
+            requests.append(self.path)
+            queue = routes.get(self.path.split("?")[0])
+            if not queue:
+                self.send_error(404, "no such route")
+                return
+            if callable(queue):
+                reply = queue(self.path)
+            else:
+                reply = queue.pop(0) if len(queue) > 1 else queue[0]
+            if reply.delay_s:
+                time.sleep(reply.delay_s)
+            self.send_response(reply.status)
+            for k, v in reply.headers.items():
+                self.send_header(k, v)
+            length = reply.content_length if reply.content_length is not None else len(reply.body)
+            self.send_header("Content-Length", str(length))
+            self.end_headers()
+            try:
+                self.wfile.write(reply.body)
+            except (BrokenPipeError, ConnectionResetError):
+                pass
+            self.close_connection = True
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+    server.daemon_threads = True
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield LocalServer(url=f"http://127.0.0.1:{server.server_address[1]}", routes=routes,
+                          requests=requests)
+    finally:
+        server.shutdown()
+        server.server_close()

@@ -1,0 +1,90 @@
+"""The CLI: one red line and exit codes for errors, the weather sub-commands."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+
+from windcam.cli import main
+
+PG = "en_climate_hourly_BC_1096453_01-2022_P1H.csv"
+
+
+def run(capsys, *args):
+    code = main(list(args))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_show_json(capsys, eccc_dir):
+    code, out, _ = run(capsys, "weather", "show", str(eccc_dir / PG), "--json")
+    assert code == 0
+    info = json.loads(out)
+    assert info["rows"] == 744 and info["calm"] == 72 and info["first_utc"] == "2022-01-01T08:00:00Z"
+    assert info["station"] == "PRINCE GEORGE AIRPORT AUTO" and info["cadence_s"] == 3600
+
+
+def test_show_table_and_plot(capsys, eccc_dir, tmp_path):
+    png = tmp_path / "w.png"
+    code, out, _ = run(capsys, "weather", "show", str(eccc_dir / "hourly_data_2019.csv"), "--plot", str(png))
+    assert code == 0 and "OTTAWA CDA RCS" in out and "325" in out and "UTC-5" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_parse_writes_exact_columns(capsys, eccc_dir, tmp_path):
+    out_csv = tmp_path / "s.csv"
+    code, _, _ = run(capsys, "weather", "parse", str(eccc_dir / "test_climate_data.csv"),
+                     "--lst-offset", "-5", "--out", str(out_csv))
+    assert code == 0
+    frame = pd.read_csv(out_csv)
+    assert list(frame.columns) == ["time_utc", "wind_kmh", "gust_kmh", "dir_deg", "flag"]
+    assert frame["time_utc"].iloc[0] == "2013-01-01T05:00:00Z" and len(frame) == 2160
+
+
+def test_data_error_is_one_red_line_exit_1(capsys, eccc_dir):
+    code, out, err = run(capsys, "weather", "show", str(eccc_dir / "en_climate_daily_ON_6106001_2019_P1D.csv"))
+    assert code == 1 and "daily data" in err and "Traceback" not in err
+    assert err.strip().count("\n") == 0 or len(err.strip().splitlines()) <= 3  # one (wrapped) line
+
+
+def test_missing_offset_error(capsys, eccc_dir):
+    code, _, err = run(capsys, "weather", "show", str(eccc_dir / "test_climate_data.csv"))
+    assert code == 1 and "--lst-offset" in err
+
+
+def test_config_error_exit_2(capsys, eccc_dir, tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("weather:\n  lst_ofset_h: -5\n")
+    code, _, err = run(capsys, "weather", "show", str(eccc_dir / PG), "--config", str(cfg))
+    assert code == 2 and "did you mean 'lst_offset_h'" in err
+    code, _, err = run(capsys, "weather", "show", str(eccc_dir / PG), "--lst-offset", "-30")
+    assert code == 2 and "[-12, 14]" in err
+
+
+def test_usage_error_exit_2(capsys):
+    code, _, err = run(capsys, "weather", "show")
+    assert code == 2
+    code, _, err = run(capsys, "weather", "fetch", "--out", "x", "--start", "2024-01-01", "--end", "2024-01-02")
+    assert code == 2 and "--climate-id" in err
+
+
+def test_fetch_cli(capsys, http_server, eccc_dir, tmp_path):
+    from tests.conftest import Reply
+
+    http_server.script("/climate_data/bulk_data_e.html", Reply(body=(eccc_dir / PG).read_bytes()))
+    code, out, _ = run(capsys, "weather", "fetch", "--climate-id", "1096453", "--start", "2022-01-01",
+                       "--end", "2022-01-31", "--out", str(tmp_path), "--base-url", http_server.url)
+    assert code == 0 and "en_climate_hourly_1096453_01-2022_P1H.csv" in out
+
+
+def test_console_script_debug_shows_traceback(eccc_dir):
+    bad = str(eccc_dir / "en_climate_daily_ON_6106001_2019_P1D.csv")
+    plain = subprocess.run([sys.executable, "-m", "windcam.cli", "weather", "show", bad],
+                           capture_output=True, text=True, check=False)
+    assert plain.returncode == 1 and "Traceback" not in plain.stderr
+    debug = subprocess.run([sys.executable, "-m", "windcam.cli", "--debug", "weather", "show", bad],
+                           capture_output=True, text=True, check=False)
+    assert debug.returncode != 0 and "Traceback" in debug.stderr
