@@ -1,0 +1,91 @@
+"""Configuration of the scene simulator (``windcam sim``); every flag has a field here."""
+
+from __future__ import annotations
+
+import datetime as dt
+from typing import Literal
+
+from pydantic import Field, field_validator, model_validator
+
+from windcam.config import StageConfig
+
+__all__ = ["PRESET_DEFAULTS", "SimConfig", "StationSimConfig"]
+
+Preset = Literal["phase1", "phase2", "vehicle-turns"]
+
+#: Defaults that depend on the preset (used where a field is left as None).
+PRESET_DEFAULTS: dict[str, dict[str, object]] = {
+    "phase1": {"fps": 30.0, "n_trees": 1, "species": ["broadleaf"], "vehicle_speed_mps": 0.0},
+    "phase2": {"fps": 60.0, "n_trees": 8, "species": ["broadleaf", "conifer", "slender"], "vehicle_speed_mps": 6.0},
+    "vehicle-turns": {"fps": 60.0, "n_trees": 8, "species": ["broadleaf", "conifer", "slender"],
+                      "vehicle_speed_mps": 6.0},
+}
+
+
+class StationSimConfig(StageConfig):
+    """The simulated weather station some kilometres from the trees."""
+
+    climate_id: str = Field("7099999", description="Climate id written to the ECCC file.")
+    name: str = Field("WINDCAM SIM STATION", description="Station name in the ECCC file.")
+    province: str = Field("ON", description="Province code in the ECCC file name.")
+    lat: float = Field(45.32, ge=-90, le=90, description="Latitude, degrees (sets the LST offset).")
+    lon: float = Field(-75.67, ge=-180, le=180, description="Longitude, degrees.")
+    averaging_min: Literal[2, 10] = Field(10, description="Minutes averaged before each hour (ECCC: 2 or 10).")
+    offset_range: tuple[float, float] = Field(
+        (0.10, 0.20), description="Amplitude range of the slowly varying relative offset from the trees' wind.")
+    turbulence_intensity: float = Field(0.15, ge=0, le=0.6, description="The station's own turbulence intensity.")
+    missing_hours_frac: float = Field(0.0, ge=0, le=0.9, description="Share of hours written as missing (M).")
+
+
+class SimConfig(StageConfig):
+    """A synthetic recording campaign: days, sessions, trees, camera, station."""
+
+    preset: Preset = Field("phase1", description="phase1: tripod, one tree, 30 fps; phase2: vehicle, "
+                           "3-12 crowns, 60 fps; vehicle-turns: phase2 with turns and speed changes.")
+    days: int = Field(3, ge=1, le=400, description="Recording days (non-consecutive, across the season).")
+    minutes: float = Field(3.0, gt=0, le=240, description="Length of each day's session, minutes.")
+    seed: int = Field(42, ge=0, description="Seed of every random choice.")
+    fps: float | None = Field(None, gt=0, le=240, description="Frame rate; default 30 (phase1) or 60.")
+    width: int = Field(1280, ge=64, le=7680, description="Frame width, pixels (even).")
+    height: int = Field(720, ge=64, le=4320, description="Frame height, pixels (even).")
+    species: list[Literal["broadleaf", "conifer", "slender"]] | None = Field(
+        None, description="Species to draw trees from; default broadleaf (phase1) or all.")
+    leaf_density_range: tuple[float, float] = Field(
+        (0.0, 1.0), description="Leaf density on the first and last recording day (0 bare, 1 full leaf).")
+    turbulence_intensity: float = Field(0.2, ge=0.0, le=0.6, description="σ_u / U at the trees.")
+    tree_correlation: float = Field(0.7, ge=0.0, le=1.0, description="Share of turbulence common to two trees.")
+    n_trees: int | None = Field(None, ge=1, le=12, description="Trees in view (phase2 target; phase1: 1).")
+    start_date: dt.date = Field(dt.date(2024, 1, 15), description="First possible recording day.")
+    end_date: dt.date = Field(dt.date(2024, 6, 20), description="Last possible recording day.")
+    day_mean_range_kmh: tuple[float, float] = Field(
+        (1.5, 45.0), description="Range spanned by the recording days' mean wind, km/h.")
+    vogel_exponent: float = Field(-0.7, ge=-1.5, le=0.0, description="Drag ∝ U^(2+V) reconfiguration exponent.")
+    vehicle_speed_mps: float | None = Field(None, ge=0, le=40, description="Vehicle speed, m/s (0: fixed camera).")
+    occluders_per_min: float = Field(0.5, ge=0, le=20, description="Passers-by per minute (phase1 quality tests).")
+    defocus_per_min: float = Field(0.5, ge=0, le=20, description="Defocus episodes per minute.")
+    noise_sigma: float = Field(1.0, ge=0, le=20, description="Sensor noise, grey levels (1σ).")
+    crf: int = Field(23, ge=0, le=51, description="x264 constant rate factor.")
+    x264_preset: str = Field("ultrafast", description="x264 speed preset (ultrafast keeps 720p60 above 60 fps on one core).")
+    threads: int = Field(1, ge=1, le=64, description="Encoder threads.")
+    station: StationSimConfig = Field(default_factory=StationSimConfig)
+
+    @field_validator("width", "height")
+    @classmethod
+    def _even(cls, v: int) -> int:
+        if v % 2:
+            raise ValueError(f"must be even for yuv420p video, got {v}")
+        return v
+
+    @model_validator(mode="after")
+    def _dates(self) -> SimConfig:
+        if self.end_date <= self.start_date:
+            raise ValueError(f"end_date {self.end_date} must be after start_date {self.start_date}")
+        lo, hi = self.day_mean_range_kmh
+        if not 0 <= lo <= hi:
+            raise ValueError(f"day_mean_range_kmh must satisfy 0 <= low <= high, got {self.day_mean_range_kmh}")
+        return self
+
+    def resolved(self, key: str) -> object:
+        """A preset-dependent field: its value, or the preset's default when left as None."""
+        value = getattr(self, key)
+        return PRESET_DEFAULTS[self.preset][key] if value is None else value

@@ -1,0 +1,558 @@
+"""Run a synthetic recording campaign: plan the days, simulate wind, trees and station,
+render and encode each session, and write truth, station files, the floor and previews.
+
+Output layout (``DIR``)::
+
+    videos/<UTC start>.mp4                      H.264 yuv420p, e.g. 20240501T093512Z.mp4
+    station/en_climate_hourly_<PR>_<id>_<MM>-<YYYY>_P1H.csv   ECCC bulk hourly, header V4
+    station/wind_10min.csv                      plain CSV of 10-minute means (UTC, interval end)
+    truth/<video stem>.parquet                  one row per frame and visible tree
+    floor.json                                  error of an ideal local-wind estimator vs the labels
+    scene.json                                  every parameter, the seed, the windcam version
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+import logging
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from windcam import __version__
+from windcam.sim.config import SimConfig
+from windcam.sim.scene import (
+    Background,
+    CameraPath,
+    Defocus,
+    Occluder,
+    Scene,
+    SceneTree,
+    make_occluder_sprite,
+    project,
+    render,
+    truth_table,
+)
+from windcam.sim.trees import SPECIES, make_sprite, simulate_motion
+from windcam.sim.wind import correlated_turbulence, turbulence
+from windcam.video.writer import VideoWriter
+from windcam.weather.eccc import write_bulk_hourly_v4
+from windcam.weather.lst import lst_offset_from_coords
+from windcam.weather.plain import write_plain_csv
+from windcam.weather.series import StationInfo, WindSeries
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["DayPlan", "SimResult", "Synoptic", "compute_floor", "plan_days", "run_sim", "window_truth"]
+
+Progress = Callable[[str, int, int], None]
+CLIP_S = 2.7
+STRIDE_S = 1.0
+
+
+def rng_for(seed: int, *keys: int) -> np.random.Generator:
+    """An independent generator for one part of the simulation (order-independent)."""
+    return np.random.default_rng([seed, *keys])
+
+
+@dataclass(frozen=True)
+class DayPlan:
+    """One recording day: its date, mean wind, leaf density and session start (UTC)."""
+
+    index: int
+    date: dt.date
+    mean_kmh: float
+    leaf_density: float
+    start_utc: pd.Timestamp
+
+
+def plan_days(cfg: SimConfig) -> list[DayPlan]:
+    """Non-consecutive days across the season, means spanning the configured range."""
+    rng = rng_for(cfg.seed, 1)
+    n = cfg.days
+    span = (cfg.end_date - cfg.start_date).days + 1
+    if n == 1:
+        offsets = np.array([span // 2])
+    else:
+        spacing = (span - 1) / (n - 1)
+        base = np.linspace(0, span - 1, n)
+        jitter = rng.uniform(-0.3, 0.3, n) * spacing if spacing >= 3 else np.zeros(n)
+        offsets = np.unique(np.clip(np.round(base + jitter), 0, span - 1).astype(int))
+        while offsets.size < n:  # tiny spans: fill with any free days
+            free = np.setdiff1d(np.arange(span), offsets)
+            offsets = np.sort(np.append(offsets, free[: n - offsets.size]))
+    lo, hi = cfg.day_mean_range_kmh
+    means = np.linspace(lo, hi, n) if n > 1 else np.array([(lo + hi) / 2])
+    means = rng.permutation(means) * rng.uniform(0.95, 1.05, n)
+    d0, d1 = cfg.leaf_density_range
+    dens = np.linspace(d0, d1, n) if n > 1 else np.array([d1])
+    plans = []
+    for k in range(n):
+        day = cfg.start_date + dt.timedelta(days=int(offsets[k]))
+        hour = int(rng.integers(9, 17))
+        # started near the top of the hour, as in the seed's protocol (§3.2.1)
+        start = pd.Timestamp(dt.datetime(day.year, day.month, day.day, hour), tz="UTC") + pd.Timedelta(
+            seconds=int(rng.integers(0, 240)))
+        plans.append(DayPlan(k, day, float(means[k]), float(dens[k]), start))
+    return plans
+
+
+class Synoptic:
+    """The large-scale wind shared by trees and station: daily means (interpolated between
+    noons) modulated by a smooth drift with periods of 3–12 h, km/h."""
+
+    def __init__(self, cfg: SimConfig, plans: list[DayPlan], first: dt.date, last: dt.date) -> None:
+        rng = rng_for(cfg.seed, 2)
+        days = pd.date_range(first, last, freq="D")
+        means = rng.gamma(2.2, 7.0, days.size)  # ordinary days around the recording days
+        by_date = {p.date: p.mean_kmh for p in plans}
+        for i, d in enumerate(days):
+            if d.date() in by_date:
+                means[i] = by_date[d.date()]
+        self.noon_s = ((days + pd.Timedelta(hours=12)).tz_localize("UTC").as_unit("s").asi8).astype(float)
+        self.means = means
+        k = 4
+        self.periods = rng.uniform(3 * 3600, 12 * 3600, k)
+        self.phases = rng.uniform(0, 2 * np.pi, k)
+        self.weights = rng.dirichlet(np.ones(k))
+        self.drift = 0.15
+
+    def at(self, t_s: np.ndarray) -> np.ndarray:
+        """Synoptic wind at UTC instants given as float seconds since the epoch."""
+        base = np.interp(t_s, self.noon_s, self.means)
+        shape = sum(w * np.sin(2 * np.pi * t_s / p + ph)
+                    for w, p, ph in zip(self.weights, self.periods, self.phases, strict=True))
+        return np.maximum(base * (1.0 + self.drift * np.sqrt(2.0) * shape), 0.3)
+
+
+def _station_factor(cfg: SimConfig, t_s: np.ndarray) -> np.ndarray:
+    """The station's slowly varying relative offset from the trees' wind (±10–20 %)."""
+    rng = rng_for(cfg.seed, 3)
+    lo, hi = cfg.station.offset_range
+    amp = rng.uniform(lo, hi)
+    period = rng.uniform(8 * 3600, 30 * 3600)
+    phase = rng.uniform(0, 2 * np.pi)
+    bias = rng.choice([-1.0, 1.0]) * rng.uniform(0.0, 0.5) * amp
+    return 1.0 + bias + amp * np.sin(2 * np.pi * t_s / period + phase)
+
+
+def _station_series(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_h: float
+                    ) -> tuple[dict[tuple[int, int], WindSeries], WindSeries]:
+    """Hourly series per LST month (the means of the minutes before each hour, rounded to
+    whole km/h) and the 10-minute series of the recording days."""
+    st = cfg.station
+    avg_s = st.averaging_min * 60
+    months = sorted({(p.date.year, p.date.month) for p in plans})
+    info = StationInfo(name=st.name, climate_id=st.climate_id, lat=st.lat, lon=st.lon, lst_offset_h=offset_h,
+                       source_format="windcam-sim")
+    ti = st.turbulence_intensity
+    hourly: dict[tuple[int, int], WindSeries] = {}
+    rec_days = {p.date for p in plans}
+    # continuous 1 Hz records for the recording days (UTC days)
+    day_records: dict[dt.date, tuple[np.ndarray, np.ndarray]] = {}
+    for p in plans:
+        t0 = pd.Timestamp(p.date, tz="UTC").value // 10**9
+        t = t0 + np.arange(86400, dtype=float)
+        u = syn.at(t) * _station_factor(cfg, t)
+        unit = turbulence(rng_for(cfg.seed, 4, p.index), t.size, 1.0, mean_kmh=20.0, sigma_kmh=1.0)
+        day_records[p.date] = (t, np.maximum(u * (1 + ti * unit), 0.0))
+    rng = rng_for(cfg.seed, 5)
+    for year, month in months:
+        start_lst = pd.Timestamp(year, month, 1)
+        end_lst = start_lst + pd.offsets.MonthBegin(1)
+        hours = pd.date_range(start_lst, end_lst, freq="1h", inclusive="left") - pd.Timedelta(hours=offset_h)
+        hours = hours.tz_localize("UTC")
+        hs = hours.as_unit("s").asi8.astype(float)
+        # windows [H - avg, H) at 1 Hz
+        grid = hs[:, None] - avg_s + np.arange(avg_s)[None, :]
+        u = syn.at(grid) * _station_factor(cfg, grid)
+        unit = turbulence(rng_for(cfg.seed, 6, year, month), avg_s, 1.0, mean_kmh=20.0, sigma_kmh=1.0,
+                          count=hs.size)
+        values = np.maximum(u * (1 + ti * unit), 0.0).mean(axis=1)
+        for i, h in enumerate(hours):
+            d = (h - pd.Timedelta(seconds=1)).date()
+            if d in rec_days:  # use the continuous record, consistent with the 10-minute file
+                t, rec = day_records[d]
+                j = int(h.value // 10**9 - t[0])
+                if j - avg_s >= 0:
+                    values[i] = rec[j - avg_s: j].mean()
+        wind = np.rint(values)
+        if st.missing_hours_frac > 0:
+            wind[rng.random(wind.size) < st.missing_hours_frac] = np.nan
+        direction = (250 + 40 * np.sin(hs / 20000.0) + rng.normal(0, 15, hs.size)) % 360
+        direction[direction == 0] = 360
+        data = pd.DataFrame({"wind_kmh": wind, "gust_kmh": np.nan, "dir_deg": direction,
+                             "flag": np.full(wind.size, "", dtype=object)},
+                            index=pd.DatetimeIndex(hours, name="time_utc").as_unit("ns"))
+        hourly[(year, month)] = WindSeries(data=data, station=info)
+    frames = []
+    for p in plans:
+        t, rec = day_records[p.date]
+        means = rec.reshape(-1, 600).mean(axis=1)
+        ends = pd.Timestamp(p.date, tz="UTC") + pd.to_timedelta(np.arange(1, means.size + 1) * 600, unit="s")
+        frames.append(pd.DataFrame({"wind_kmh": np.round(means, 1), "gust_kmh": np.nan, "dir_deg": np.nan,
+                                    "flag": np.full(means.size, "", dtype=object)},
+                                   index=pd.DatetimeIndex(ends, name="time_utc").as_unit("ns")))
+    ten = WindSeries(data=pd.concat(frames).sort_index(), station=info, cadence=pd.Timedelta(minutes=10))
+    return hourly, ten
+
+
+@dataclass(frozen=True)
+class SessionSpec:
+    """What a session's scene was built from (for scene.json)."""
+
+    video: str
+    start_utc: str
+    n_frames: int
+    fps: float
+    trees: list[dict[str, object]]
+    occluders: list[dict[str, float]]
+    defocus: list[dict[str, float]]
+
+
+def _episodes(rng: np.random.Generator, rate_per_min: float, minutes: float, n_frames: int,
+              fps: float, dur_s: tuple[float, float]) -> list[tuple[int, int]]:
+    count = int(rng.poisson(rate_per_min * minutes))
+    out = []
+    for _ in range(count):
+        length = int(rng.uniform(*dur_s) * fps)
+        start = int(rng.integers(0, max(n_frames - length, 1)))
+        if all(start >= e + fps or start + length + fps <= s for s, e in out):  # keep episodes apart
+            out.append((start, start + length))
+    return sorted(out)
+
+
+def build_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Scene, SessionSpec]:
+    """Build the scene of one recording session (no rendering yet)."""
+    seed = cfg.seed
+    fps = float(cfg.resolved("fps"))  # type: ignore[arg-type]
+    W, H = cfg.width, cfg.height
+    n = int(round(cfg.minutes * 60 * fps))
+    rng = rng_for(seed, 10, plan.index)
+    t_rel = np.arange(n) / fps
+    t_abs = plan.start_utc.value / 1e9 + t_rel
+    speed = float(cfg.resolved("vehicle_speed_mps"))  # type: ignore[arg-type]
+    species_pool = list(cfg.resolved("species"))  # type: ignore[arg-type]
+    n_view = int(cfg.resolved("n_trees"))  # type: ignore[arg-type]
+
+    if cfg.preset == "phase1":
+        focal = 0.9 * W
+        depth = 15.0
+        crown_px = 0.6 * H * rng.uniform(0.92, 1.08)
+        horizon = 0.93 * H - focal * 1.6 / depth
+        cam = CameraPath(np.zeros(n), np.zeros(n), np.zeros(n), focal, horizon)
+        layout = [(0.0, depth, crown_px)]
+    else:
+        focal = 0.8 * W
+        horizon = 0.55 * H
+        if cfg.preset == "vehicle-turns":
+            # speed changes (±40 %) and turns (heading swings of up to ±0.25 rad)
+            v = speed * (1 + 0.4 * np.sin(2 * np.pi * t_rel / rng.uniform(20, 40) + rng.uniform(0, 6)))
+            heading = 0.25 * np.sin(2 * np.pi * t_rel / rng.uniform(15, 30) + rng.uniform(0, 6))
+            heading *= np.clip(np.sin(2 * np.pi * t_rel / 60.0) * 3, -1, 1) ** 2
+        else:
+            v = np.full(n, speed)
+            heading = np.zeros(n)
+        dx = v * np.cos(heading) / fps
+        dz = v * np.sin(heading) / fps
+        x = np.concatenate([[0.0], np.cumsum(dx)[:-1]])
+        z = np.concatenate([[0.0], np.cumsum(dz)[:-1]])
+        cam = CameraPath(x, z, heading, focal, horizon)
+        depth_lo, depth_hi = 16.0, 45.0
+        mean_depth = (depth_lo + depth_hi) / 2
+        view_m = W * mean_depth / focal
+        spacing = view_m / n_view
+        x0, x1 = x.min() - view_m, x.max() + view_m
+        base = np.arange(x0, x1, spacing)
+        positions = base + rng.uniform(-0.3, 0.3, base.size) * spacing
+        layout = []
+        for px in positions:
+            d = rng.uniform(depth_lo, depth_hi)
+            crown_m = rng.uniform(3.5, 7.0)
+            layout.append((float(px), float(d), float(min(focal * crown_m / d, 0.62 * H))))
+
+    n_trees = len(layout)
+    mean_u = float(np.mean(syn.at(t_abs)))
+    u_syn = syn.at(t_abs)
+    turb = correlated_turbulence(rng_for(seed, 11, plan.index), n_trees, n, 1 / fps, mean_kmh=mean_u,
+                                 sigma_kmh=cfg.turbulence_intensity * max(mean_u, 0.5),
+                                 correlation=cfg.tree_correlation)
+    trees = []
+    specs = []
+    for k, (px, depth, crown_px) in enumerate(layout):
+        trng = rng_for(seed, 12, plan.index, k)
+        sp = SPECIES[species_pool[int(trng.integers(0, len(species_pool)))]]
+        wind = np.maximum(u_syn + turb[k] * (u_syn / max(mean_u, 0.5)), 0.0)
+        sprite = make_sprite(trng, sp, crown_px=crown_px, leaf_density=plan.leaf_density)
+        motion = simulate_motion(trng, wind, 1 / fps, sp, leaf_density=plan.leaf_density,
+                                 n_branches=max(sprite.branch_blobs.shape[0], 1), vogel=cfg.vogel_exponent)
+        trees.append(SceneTree(k, sp.name, px, depth, sprite, motion, wind, plan.leaf_density, depth))
+        specs.append({"tree_id": k, "species": sp.name, "x_m": round(px, 4), "depth_m": round(depth, 4),
+                      "crown_px": round(crown_px, 3), "f_crown_hz": sp.f_crown_hz,
+                      "leaf_density": round(plan.leaf_density, 4), "mean_wind_kmh": round(float(wind.mean()), 4)})
+
+    erng = rng_for(seed, 13, plan.index)
+    occluders = []
+    occ_specs = []
+    for s, e in _episodes(erng, cfg.occluders_per_min, cfg.minutes, n, fps, (1.0, 1.6)):
+        sprite = make_occluder_sprite(erng, int(H * erng.uniform(0.92, 1.0)))
+        sw = sprite.shape[1]
+        travel = W + sw
+        leftward = bool(erng.integers(0, 2))
+        speed_px = travel / (e - s) * (-1 if leftward else 1)
+        x0 = W if leftward else -sw
+        occluders.append(Occluder(s, e, float(x0), float(speed_px), sprite, H - sprite.shape[0]))
+        occ_specs.append({"start_frame": s, "end_frame": e, "speed_px_per_frame": round(speed_px, 4)})
+    defocus = []
+    for s, e in _episodes(erng, cfg.defocus_per_min, cfg.minutes, n, fps, (1.5, 4.0)):
+        sigma = float(erng.uniform(4.0, 7.0) * H / 720)
+        defocus.append(Defocus(s, e, sigma))
+    foc_specs = [{"start_frame": d.start, "end_frame": d.end, "sigma_px": round(d.sigma_px, 4)} for d in defocus]
+
+    # lighting: slow drift plus passing cloud shadows
+    lrng = rng_for(seed, 14, plan.index)
+    gain = 1.0 + 0.03 * np.sin(2 * np.pi * t_rel / lrng.uniform(20, 60) + lrng.uniform(0, 6))
+    for _ in range(int(lrng.poisson(cfg.minutes))):
+        c = lrng.uniform(0, t_rel[-1] + 1e-9)
+        gain -= 0.12 * np.exp(-0.5 * ((t_rel - c) / lrng.uniform(3, 8)) ** 2)
+    noise = None
+    if cfg.noise_sigma > 0:
+        nrng = rng_for(seed, 15, plan.index)
+        bank = nrng.normal(0, cfg.noise_sigma, (5, H, W, 3))
+        noise = np.stack([np.clip(bank, 0, 255), np.clip(-bank, 0, 255)], axis=1).round().astype(np.uint8)
+    background = Background(rng_for(seed, 16, plan.index), W, H, horizon)
+    scene = Scene(W, H, fps, n, cam, trees, background, gain, occluders, defocus, noise, plan.start_utc)
+    name = plan.start_utc.strftime("%Y%m%dT%H%M%SZ")
+    spec = SessionSpec(name + ".mp4", plan.start_utc.isoformat().replace("+00:00", "Z"), n, fps, specs,
+                       occ_specs, foc_specs)
+    return scene, spec
+
+
+def window_truth(truth: pd.DataFrame, fps: float, n_frames: int, *, clip_s: float = CLIP_S,
+                 stride_s: float = STRIDE_S, min_visible: float = 0.5) -> pd.DataFrame:
+    """True mean local wind per window (over frames in [start, start + clip) and trees in view)."""
+    usable = truth[truth["visible_frac"] >= min_visible]
+    per_frame = usable.groupby("frame")["wind_kmh"].mean()
+    values = per_frame.reindex(np.arange(n_frames)).to_numpy()
+    dur = n_frames / fps
+    starts = np.arange(0.0, dur - clip_s + 1e-9, stride_s)
+    rows = []
+    for s in starts:
+        a, b = int(round(s * fps)), int(round((s + clip_s) * fps))
+        seg = values[a:b]
+        rows.append((s, s + clip_s / 2, float(np.nanmean(seg)) if np.isfinite(seg).any() else np.nan))
+    return pd.DataFrame(rows, columns=["start_s", "mid_s", "true_wind_kmh"])
+
+
+def _metrics(label: np.ndarray, truth: np.ndarray) -> dict[str, object]:
+    ok = np.isfinite(label) & np.isfinite(truth)
+    lab, tru = label[ok], truth[ok]
+    if lab.size == 0:
+        return {"n": 0}
+    err = lab - tru
+    out: dict[str, object] = {"n": int(lab.size), "mae_kmh": float(np.mean(np.abs(err))),
+                              "rmse_kmh": float(np.sqrt(np.mean(err**2))), "bias_kmh": float(np.mean(err))}
+    if lab.size >= 2 and np.ptp(lab) > 0:
+        slope, intercept = np.polyfit(lab, tru, 1)
+        res = slope * lab + intercept - tru
+        out["fit"] = {"slope": float(slope), "intercept_kmh": float(intercept),
+                      "mae_kmh": float(np.mean(np.abs(res))), "rmse_kmh": float(np.sqrt(np.mean(res**2)))}
+    return out
+
+
+def compute_floor(windows: pd.DataFrame, hourly: WindSeries, ten_min: WindSeries) -> dict[str, object]:
+    """MAE/RMSE between station labels (interpolated at window middles) and the true window
+    means, raw and after the best linear fit of the truth on the label."""
+    mid = pd.DatetimeIndex(windows["mid_utc"])
+    truth = windows["true_wind_kmh"].to_numpy(float)
+    return {"clip_s": CLIP_S, "stride_s": STRIDE_S, "n_windows": len(windows),
+            "hourly": _metrics(hourly.at(mid), truth), "ten_minute": _metrics(ten_min.at(mid), truth)}
+
+
+def _atomic_json(path: Path, obj: object) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _atomic_parquet(path: Path, frame: pd.DataFrame) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    frame.to_parquet(tmp, index=False, engine="pyarrow", compression="zstd")
+    os.replace(tmp, path)
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """What a run wrote."""
+
+    out: Path
+    videos: list[Path]
+    truth: list[Path]
+    station_files: list[Path]
+    floor: dict[str, object]
+
+
+def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None = None,
+            yolo_every_s: float = 2.0, preview: str | Path | None = None,
+            progress: Progress | None = None) -> SimResult:
+    """Simulate a campaign into ``out`` (see the module docstring for the layout)."""
+    from windcam.weather.readers import read_station_files
+
+    out = Path(out)
+    for sub in ("videos", "station", "truth"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    plans = plan_days(cfg)
+    first = min(p.date for p in plans).replace(day=1) - dt.timedelta(days=1)
+    last = (max(p.date for p in plans).replace(day=28) + dt.timedelta(days=8))
+    syn = Synoptic(cfg, plans, first, last)
+    st = cfg.station
+    offset_h = lst_offset_from_coords(st.lat, st.lon)
+    hourly, ten = _station_series(cfg, plans, syn, offset_h)
+    station_files = []
+    for (year, month), series in sorted(hourly.items()):
+        path = out / "station" / f"en_climate_hourly_{st.province}_{st.climate_id}_{month:02d}-{year}_P1H.csv"
+        station_files.append(write_bulk_hourly_v4(series, path, province=st.province))
+    write_plain_csv(ten, out / "station" / "wind_10min.csv")
+    hourly_read = read_station_files(station_files)  # labels as a user's reader sees them
+    ten_read = read_station_files([out / "station" / "wind_10min.csv"])
+
+    yolo = _YoloExport(Path(export_yolo), plans) if export_yolo else None
+    previews: list[tuple[np.ndarray, pd.DataFrame]] = []
+    videos, truths, sessions, windows = [], [], [], []
+    total = sum(int(round(cfg.minutes * 60 * float(cfg.resolved("fps")))) for _ in plans)  # type: ignore[arg-type]
+    done = 0
+    for plan in plans:
+        scene, spec = build_scene(cfg, plan, syn)
+        proj = project(scene)
+        truth = truth_table(scene, proj)
+        video_path = out / "videos" / spec.video
+        every = max(int(round(yolo_every_s * scene.fps)), 1)
+        want_preview = preview is not None and not previews
+        preview_at = set(np.linspace(0, scene.n_frames - 1, 6).astype(int)) if want_preview else set()
+        by_frame = truth.groupby("frame") if (yolo or want_preview) else None
+        with VideoWriter(video_path, width=scene.width, height=scene.height, fps=scene.fps, crf=cfg.crf,
+                         preset=cfg.x264_preset, threads=cfg.threads) as writer:
+            for i, frame in enumerate(render(scene, proj)):
+                writer.write(frame)
+                if yolo and i % every == 0:
+                    yolo.add(plan, spec.video, i, frame, _frame_rows(by_frame, i))
+                if i in preview_at:
+                    previews.append((frame.copy(), _frame_rows(by_frame, i)))
+                done += 1
+                if progress and (i % 30 == 0 or i == scene.n_frames - 1):
+                    progress(spec.video, done, total)
+        truth_path = out / "truth" / (video_path.stem + ".parquet")
+        _atomic_parquet(truth_path, truth)
+        w = window_truth(truth, scene.fps, scene.n_frames)
+        w.insert(0, "video", spec.video)
+        w["mid_utc"] = plan.start_utc + pd.to_timedelta(w["mid_s"], unit="s")
+        windows.append(w)
+        videos.append(video_path)
+        truths.append(truth_path)
+        sessions.append(spec.__dict__ | {"day": plan.index, "date": plan.date.isoformat(),
+                                         "day_mean_kmh": round(plan.mean_kmh, 4),
+                                         "leaf_density": round(plan.leaf_density, 4)})
+        logger.info("%s: %d frames, %d trees", spec.video, scene.n_frames, len(scene.trees))
+    all_windows = pd.concat(windows, ignore_index=True)
+    floor = compute_floor(all_windows, hourly_read, ten_read)
+    _atomic_json(out / "floor.json", floor)
+    _atomic_json(out / "scene.json", {
+        "windcam_version": __version__, "seed": cfg.seed, "config": cfg.model_dump(mode="json"),
+        "station_lst_offset_h": offset_h, "sessions": sessions,
+        "station_files": [p.name for p in station_files]})
+    if yolo:
+        yolo.finish()
+    if preview is not None and previews:
+        _write_preview(Path(preview), previews, all_windows, hourly_read, plans[0])
+    return SimResult(out, videos, truths, station_files, floor)
+
+
+def _frame_rows(by_frame: object, i: int) -> pd.DataFrame:
+    try:
+        return by_frame.get_group(i)  # type: ignore[union-attr]
+    except KeyError:
+        return pd.DataFrame(columns=["x1", "y1", "x2", "y2", "visible_frac", "tree_id", "wind_kmh"])
+
+
+class _YoloExport:
+    """Frames as JPEG plus YOLO labels (class 0 ``tree``), split by recording day."""
+
+    def __init__(self, root: Path, plans: list[DayPlan]) -> None:
+        self.root = root
+        n = len(plans)
+        n_val = max(1, round(0.2 * n)) if n >= 2 else 0
+        self.val_days = {p.index for p in plans[n - n_val:]}
+        self.count = {"train": 0, "val": 0}
+        for split in ("train", "val"):
+            (root / "images" / split).mkdir(parents=True, exist_ok=True)
+            (root / "labels" / split).mkdir(parents=True, exist_ok=True)
+
+    def add(self, plan: DayPlan, video: str, i: int, frame: np.ndarray, rows: pd.DataFrame) -> None:
+        split = "val" if plan.index in self.val_days else "train"
+        h, w = frame.shape[:2]
+        stem = f"{Path(video).stem}_{i:06d}"
+        lines = []
+        for r in rows.itertuples():
+            if r.visible_frac < 0.5:
+                continue
+            x1, y1, x2, y2 = max(r.x1, 0), max(r.y1, 0), min(r.x2, w), min(r.y2, h)
+            if x2 - x1 < 4 or y2 - y1 < 4:
+                continue
+            lines.append(f"0 {(x1 + x2) / 2 / w:.6f} {(y1 + y2) / 2 / h:.6f} {(x2 - x1) / w:.6f} {(y2 - y1) / h:.6f}")
+        cv2.imwrite(str(self.root / "images" / split / f"{stem}.jpg"), cv2.cvtColor(frame, cv2.COLOR_RGB2BGR),
+                    [cv2.IMWRITE_JPEG_QUALITY, 92])
+        (self.root / "labels" / split / f"{stem}.txt").write_text("\n".join(lines) + ("\n" if lines else ""))
+        self.count[split] += 1
+
+    def finish(self) -> None:
+        if self.count["val"] == 0:  # a one-day run: validate on the training frames
+            val = "images/train"
+        else:
+            val = "images/val"
+        text = (f"path: {self.root.resolve()}\ntrain: images/train\nval: {val}\nnames:\n  0: tree\n")
+        (self.root / "data.yaml").write_text(text)
+
+
+def _write_preview(path: Path, previews: list[tuple[np.ndarray, pd.DataFrame]], windows: pd.DataFrame,
+                   hourly: WindSeries, plan: DayPlan) -> None:
+    """Contact sheet of frames with crown boxes, and the wind series under it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tiles = []
+    for frame, rows in previews:
+        img = frame.copy()
+        for r in rows.itertuples():
+            cv2.rectangle(img, (int(r.x1), int(r.y1)), (int(r.x2), int(r.y2)), (40, 220, 40), 2)
+            cv2.putText(img, f"{r.wind_kmh:.0f} km/h", (int(r.x1) + 4, max(int(r.y1) + 22, 22)),
+                        cv2.FONT_HERSHEY_SIMPLEX, 0.7, (255, 255, 255), 2, cv2.LINE_AA)
+        tiles.append(img)
+    fig = plt.figure(figsize=(12, 8.5), dpi=100)
+    grid = fig.add_gridspec(3, 3, height_ratios=[1, 1, 0.8])
+    for k, img in enumerate(tiles[:6]):
+        ax = fig.add_subplot(grid[k // 3, k % 3])
+        ax.imshow(img)
+        ax.set_axis_off()
+    ax = fig.add_subplot(grid[2, :])
+    first = windows[windows["video"] == windows["video"].iloc[0]]
+    ax.plot(first["mid_utc"].dt.tz_convert(None), first["true_wind_kmh"], lw=1, label="true local wind (2.7 s windows)")
+    t = pd.DatetimeIndex(first["mid_utc"])
+    ax.plot(t.tz_convert(None), hourly.at(t), lw=1.5, label="station label (hourly, interpolated)")
+    ax.set_ylabel("km/h")
+    ax.set_title(f"{first['video'].iloc[0]} — day mean {plan.mean_kmh:.1f} km/h, leaf density {plan.leaf_density:.2f}")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    fig.savefig(tmp)
+    plt.close(fig)
+    os.replace(tmp, path)

@@ -1,0 +1,94 @@
+"""Streaming H.264 MP4 writer (PyAV/libx264), atomic: frames go to a temporary file that is
+renamed into place only when the file is complete."""
+
+from __future__ import annotations
+
+import os
+from fractions import Fraction
+from pathlib import Path
+from types import TracebackType
+
+import av
+import cv2
+import numpy as np
+
+from windcam.errors import VideoError
+
+__all__ = ["VideoWriter"]
+
+
+class VideoWriter:
+    """Write RGB frames (uint8, shape (h, w, 3)) to an H.264/yuv420p MP4.
+
+    Parameters
+    ----------
+    path : str or Path
+        Final file name; written as ``.<name>.part`` and renamed on :meth:`close`.
+    width, height : int
+        Frame size in pixels (even numbers, as yuv420p needs).
+    fps : float
+        Frame rate; presentation timestamps are ``frame_index / fps`` exactly.
+    crf : int
+        x264 constant rate factor (lower = better quality).
+    preset : str
+        x264 speed preset.
+    threads : int
+        Encoder threads (1 keeps it on one core; x264's output is deterministic either way).
+    """
+
+    def __init__(self, path: str | Path, *, width: int, height: int, fps: float, crf: int = 20,
+                 preset: str = "veryfast", threads: int = 1) -> None:
+        if width % 2 or height % 2:
+            raise VideoError(f"{path}: frame size {width}x{height} must be even for yuv420p")
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._tmp = self.path.with_name(f".{self.path.stem}.part{self.path.suffix}")
+        self.width, self.height = width, height
+        rate = Fraction(fps).limit_denominator(1001)
+        self._container = av.open(str(self._tmp), mode="w", format="mp4")
+        self._container.metadata["comment"] = "windcam"
+        stream = self._container.add_stream("libx264", rate=rate)
+        stream.width, stream.height, stream.pix_fmt = width, height, "yuv420p"
+        stream.options = {"crf": str(crf), "preset": preset}
+        stream.codec_context.thread_count = threads
+        stream.codec_context.time_base = 1 / rate
+        self._stream = stream
+        self._rate = rate
+        self.frames = 0
+
+    def write(self, rgb: np.ndarray) -> None:
+        """Append one RGB frame."""
+        if rgb.shape != (self.height, self.width, 3):
+            raise VideoError(f"{self.path}: frame shape {rgb.shape}, expected {(self.height, self.width, 3)}")
+        yuv = cv2.cvtColor(rgb, cv2.COLOR_RGB2YUV_I420)
+        frame = av.VideoFrame.from_ndarray(yuv, format="yuv420p")
+        frame.pts = self.frames
+        frame.time_base = 1 / self._rate
+        for packet in self._stream.encode(frame):
+            self._container.mux(packet)
+        self.frames += 1
+
+    def close(self) -> Path:
+        """Flush, close and move the file into place."""
+        for packet in self._stream.encode():
+            self._container.mux(packet)
+        self._container.close()
+        os.replace(self._tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Close and delete the partial file."""
+        try:
+            self._container.close()
+        finally:
+            self._tmp.unlink(missing_ok=True)
+
+    def __enter__(self) -> VideoWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
