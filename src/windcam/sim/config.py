@@ -65,7 +65,7 @@ class SimConfig(StageConfig):
     defocus_per_min: float = Field(0.5, ge=0, le=20, description="Defocus episodes per minute.")
     noise_sigma: float = Field(1.0, ge=0, le=20, description="Sensor noise, grey levels (1σ).")
     crf: int = Field(23, ge=0, le=51, description="x264 constant rate factor.")
-    x264_preset: str = Field("ultrafast", description="x264 speed preset (ultrafast keeps 720p60 above 60 fps on one core).")
+    x264_preset: str = Field("ultrafast", description="x264 speed preset (ultrafast: 720p60 above 60 fps, one core).")
     threads: int = Field(1, ge=1, le=64, description="Encoder threads.")
     station: StationSimConfig = Field(default_factory=StationSimConfig)
 

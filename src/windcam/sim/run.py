@@ -142,10 +142,28 @@ def _station_factor(cfg: SimConfig, t_s: np.ndarray) -> np.ndarray:
     return 1.0 + bias + amp * np.sin(2 * np.pi * t_s / period + phase)
 
 
-def _station_series(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_h: float
-                    ) -> tuple[dict[tuple[int, int], WindSeries], WindSeries]:
-    """Hourly series per LST month (the means of the minutes before each hour, rounded to
-    whole km/h) and the 10-minute series of the recording days."""
+@dataclass(frozen=True)
+class StationRecord:
+    """What the simulated station measured.
+
+    Attributes
+    ----------
+    hourly : dict of (year, month) -> WindSeries
+        Per LST month, the mean of the minutes before each hour rounded to whole km/h
+        (NaN where an hour was made missing), as written to the ECCC files.
+    hourly_raw : pandas.Series
+        The same means before rounding (UTC index), km/h.
+    ten_minute : WindSeries
+        10-minute means of the recording days (stamped at the interval end), 0.1 km/h.
+    """
+
+    hourly: dict[tuple[int, int], WindSeries]
+    hourly_raw: pd.Series
+    ten_minute: WindSeries
+
+
+def station_record(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_h: float) -> StationRecord:
+    """Simulate the station: hourly means per LST month and the recording days' 10-minute means."""
     st = cfg.station
     avg_s = st.averaging_min * 60
     months = sorted({(p.date.year, p.date.month) for p in plans})
@@ -163,6 +181,7 @@ def _station_series(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_
         unit = turbulence(rng_for(cfg.seed, 4, p.index), t.size, 1.0, mean_kmh=20.0, sigma_kmh=1.0)
         day_records[p.date] = (t, np.maximum(u * (1 + ti * unit), 0.0))
     rng = rng_for(cfg.seed, 5)
+    raw_parts = []
     for year, month in months:
         start_lst = pd.Timestamp(year, month, 1)
         end_lst = start_lst + pd.offsets.MonthBegin(1)
@@ -182,6 +201,7 @@ def _station_series(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_
                 j = int(h.value // 10**9 - t[0])
                 if j - avg_s >= 0:
                     values[i] = rec[j - avg_s: j].mean()
+        raw_parts.append(pd.Series(values, index=hours))
         wind = np.rint(values)
         if st.missing_hours_frac > 0:
             wind[rng.random(wind.size) < st.missing_hours_frac] = np.nan
@@ -200,7 +220,7 @@ def _station_series(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_
                                     "flag": np.full(means.size, "", dtype=object)},
                                    index=pd.DatetimeIndex(ends, name="time_utc").as_unit("ns")))
     ten = WindSeries(data=pd.concat(frames).sort_index(), station=info, cadence=pd.Timedelta(minutes=10))
-    return hourly, ten
+    return StationRecord(hourly, pd.concat(raw_parts).sort_index(), ten)
 
 
 @dataclass(frozen=True)
@@ -398,6 +418,14 @@ class SimResult:
     floor: dict[str, object]
 
 
+def campaign(cfg: SimConfig) -> tuple[list[DayPlan], Synoptic, float]:
+    """The recording days, the synoptic wind covering their months, the station's LST offset."""
+    plans = plan_days(cfg)
+    first = min(p.date for p in plans).replace(day=1) - dt.timedelta(days=1)
+    last = max(p.date for p in plans).replace(day=28) + dt.timedelta(days=8)
+    return plans, Synoptic(cfg, plans, first, last), lst_offset_from_coords(cfg.station.lat, cfg.station.lon)
+
+
 def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None = None,
             yolo_every_s: float = 2.0, preview: str | Path | None = None,
             progress: Progress | None = None) -> SimResult:
@@ -407,18 +435,14 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
     out = Path(out)
     for sub in ("videos", "station", "truth"):
         (out / sub).mkdir(parents=True, exist_ok=True)
-    plans = plan_days(cfg)
-    first = min(p.date for p in plans).replace(day=1) - dt.timedelta(days=1)
-    last = (max(p.date for p in plans).replace(day=28) + dt.timedelta(days=8))
-    syn = Synoptic(cfg, plans, first, last)
+    plans, syn, offset_h = campaign(cfg)
     st = cfg.station
-    offset_h = lst_offset_from_coords(st.lat, st.lon)
-    hourly, ten = _station_series(cfg, plans, syn, offset_h)
+    record = station_record(cfg, plans, syn, offset_h)
     station_files = []
-    for (year, month), series in sorted(hourly.items()):
+    for (year, month), series in sorted(record.hourly.items()):
         path = out / "station" / f"en_climate_hourly_{st.province}_{st.climate_id}_{month:02d}-{year}_P1H.csv"
         station_files.append(write_bulk_hourly_v4(series, path, province=st.province))
-    write_plain_csv(ten, out / "station" / "wind_10min.csv")
+    write_plain_csv(record.ten_minute, out / "station" / "wind_10min.csv")
     hourly_read = read_station_files(station_files)  # labels as a user's reader sees them
     ten_read = read_station_files([out / "station" / "wind_10min.csv"])
 

@@ -1,0 +1,84 @@
+"""Simulator throughput: rendered + encoded frames per second, on one core.
+
+For phase1 (one tree, 30 fps) and phase2 (8 trees in view, 60 fps, moving camera) at
+1280x720 and 640x360, times scene rendering plus H.264 encoding of N seconds of video, and
+as a baseline in the same run, encoding alone of the same frames (rendered beforehand into
+memory). Target (issue #3): >= 60 fps for phase2 at 1280x720 on one core.
+
+    python benchmarks/bench_sim.py [--seconds 8]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _util import machine  # noqa: E402
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+import cv2  # noqa: E402
+
+from windcam.sim import SimConfig  # noqa: E402
+from windcam.sim.run import Synoptic, build_scene, plan_days  # noqa: E402
+from windcam.sim.scene import project, render  # noqa: E402
+from windcam.video.writer import VideoWriter  # noqa: E402
+
+
+def bench(preset: str, width: int, height: int, seconds: float, tmp: Path) -> dict[str, float]:
+    cfg = SimConfig(preset=preset, days=1, minutes=seconds / 60, seed=3, width=width, height=height,
+                    leaf_density_range=(1, 1))
+    plans = plan_days(cfg)
+    syn = Synoptic(cfg, plans, dt.date(2024, 1, 1), dt.date(2024, 7, 31))
+    t0 = time.perf_counter()
+    scene, _ = build_scene(cfg, plans[0], syn)
+    proj = project(scene)
+    setup = time.perf_counter() - t0
+    path = tmp / f"{preset}_{width}.mp4"
+    t0 = time.perf_counter()
+    with VideoWriter(path, width=width, height=height, fps=scene.fps, crf=cfg.crf, preset=cfg.x264_preset,
+                     threads=1) as w:
+        for frame in render(scene, proj):
+            w.write(frame)
+    full = time.perf_counter() - t0
+    frames = [f.copy() for f in render(scene, proj)]
+    t0 = time.perf_counter()
+    with VideoWriter(tmp / "enc.mp4", width=width, height=height, fps=scene.fps, crf=cfg.crf,
+                     preset=cfg.x264_preset, threads=1) as w:
+        for frame in frames:
+            w.write(frame)
+    enc = time.perf_counter() - t0
+    n = scene.n_frames
+    trees = float(proj.visible.sum(axis=0).mean())
+    return {"fps": n / full, "encode_fps": n / enc, "ratio": enc / full, "trees": trees, "setup_s": setup,
+            "mb": path.stat().st_size / 1e6}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--seconds", type=float, default=8.0)
+    args = parser.parse_args()
+    cv2.setNumThreads(1)
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    print(f"machine: {machine()} (pinned to one core)")
+    print(f"{'preset':8} {'size':>9} {'trees':>5} {'render+encode fps':>18} {'encode-only fps':>16} "
+          f"{'ratio':>6} {'MB':>6}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for preset in ("phase1", "phase2"):
+            for w, h in ((1280, 720), (640, 360)):
+                r = bench(preset, w, h, args.seconds, Path(tmp))
+                flag = ""
+                if preset == "phase2" and w == 1280:
+                    flag = "  target >= 60 fps: " + ("PASS" if r["fps"] >= 60 else "FAIL")
+                print(f"{preset:8} {w:>4}x{h:<4} {r['trees']:5.1f} {r['fps']:18.1f} {r['encode_fps']:16.1f} "
+                      f"{r['ratio']:6.2f} {r['mb']:6.1f}{flag}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,72 @@
+"""Regenerate the figures of docs/simulator.md (deterministic; ~1 minute).
+
+    python docs/figures/make_simulator_figures.py
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from windcam.sim import SimConfig, run_sim  # noqa: E402
+from windcam.sim.trees import SPECIES, simulate_motion  # noqa: E402
+from windcam.sim.wind import turbulence  # noqa: E402
+
+IMG = Path(__file__).resolve().parents[1] / "img"
+
+BEAUFORT = [(0, 5, "near still"), (12, 19, "leaves, twigs"), (20, 28, "small branches"),
+            (29, 38, "small trees sway"), (39, 49, "large branches"), (50, 62, "whole trees")]
+
+
+def displacement_plot() -> None:
+    fps = 30.0
+    winds = np.arange(0.5, 60.5, 2.5)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4), dpi=110, sharey=False)
+    for ax, what in zip(axes, ("crown", "branches", "flutter"), strict=True):
+        for name, sp in SPECIES.items():
+            for dens, ls in ((1.0, "-"), (0.0, "--")):
+                vals = []
+                for w in winds:
+                    rng = np.random.default_rng(0)
+                    n = int(180 * fps)
+                    u = np.maximum(w + turbulence(rng, n, 1 / fps, mean_kmh=w, sigma_kmh=0.2 * w), 0)
+                    m = simulate_motion(rng, u, 1 / fps, sp, leaf_density=dens, n_branches=5)
+                    if what == "crown":
+                        vals.append(np.sqrt(np.mean(m.crown_dx**2)))
+                    elif what == "branches":
+                        vals.append(np.sqrt(np.mean((m.branch_dx - m.branch_dx.mean(axis=1, keepdims=True)) ** 2)))
+                    else:
+                        vals.append(m.flutter_amp.mean())
+                ax.plot(winds, vals, ls, label=f"{name} ({'full' if dens else 'bare'})")
+        for lo, hi, label in BEAUFORT:
+            ax.axvspan(lo, hi, color="0.9", zorder=0)
+            ax.text((lo + hi) / 2, ax.get_ylim()[1] * 0.02, label, rotation=90, fontsize=7, ha="center", va="bottom")
+        ax.set_xlabel("mean wind (km/h), turbulence intensity 0.2")
+        ax.set_title({"crown": "RMS crown-tip displacement", "branches": "RMS branch motion (about its mean)",
+                      "flutter": "mean leaf-flutter amplitude"}[what], fontsize=10)
+        ax.set_ylabel("pixels (crown 400 px tall)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(IMG / "sim_displacement.png")
+    plt.close(fig)
+
+
+def previews() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        run_sim(SimConfig(preset="phase1", days=1, minutes=0.2, seed=42, leaf_density_range=(1, 1),
+                          day_mean_range_kmh=(25, 25)), Path(tmp) / "p1", preview=IMG / "sim_preview_phase1.png")
+        run_sim(SimConfig(preset="phase2", days=1, minutes=0.1, seed=42, leaf_density_range=(0.6, 0.6),
+                          day_mean_range_kmh=(25, 25)), Path(tmp) / "p2", preview=IMG / "sim_preview_phase2.png")
+
+
+if __name__ == "__main__":
+    IMG.mkdir(parents=True, exist_ok=True)
+    displacement_plot()
+    previews()
