@@ -26,6 +26,8 @@ app = typer.Typer(name="windcam", help="Visual anemometry: wind speed from video
 weather_app = typer.Typer(help="Weather-station data: read, inspect, convert, download.",
                           no_args_is_help=True)
 app.add_typer(weather_app, name="weather")
+dataset_app = typer.Typer(help="Labelled clip datasets from videos and station records.", no_args_is_help=True)
+app.add_typer(dataset_app, name="dataset")
 
 console = Console()
 err_console = Console(stderr=True)
@@ -241,6 +243,53 @@ def sim(
     if isinstance(floor, dict) and floor.get("n"):
         console.print(f"floor vs hourly labels: MAE {floor['mae_kmh']:.2f} km/h, RMSE {floor['rmse_kmh']:.2f} km/h "
                       f"over {floor['n']} windows")
+
+
+@dataset_app.command("build")
+def dataset_build(
+    config: Annotated[Path, typer.Argument(help="Dataset YAML (videos, station, parameters).")],
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Output folder (<config>_dataset).")] = None,
+    workers: Annotated[Optional[int], typer.Option("--workers", help="Local Dask workers, one video each.")] = None,
+    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Running Dask scheduler address.")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Finish an interrupted build in --out.")] = False,
+    strict: Annotated[bool, typer.Option("--strict", help="Stop at the first bad video.")] = False,
+) -> None:
+    """Cut videos into labelled, filtered, chronologically split clips (SPEC §2)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from windcam.config import load_config
+    from windcam.dataset import DatasetConfig, build_dataset
+
+    cfg = load_config(config, DatasetConfig)
+    out = out or config.with_name(f"{config.stem}_dataset")
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=err_console) as bar:
+        overall = bar.add_task("videos", total=None)
+        per_video: dict[str, int] = {}
+
+        def progress(kind: str, info: dict[str, object]) -> None:
+            if kind == "overall":
+                bar.update(overall, completed=info["videos"], total=info["n_videos"],
+                           description=f"videos (kept {info['kept']}, dropped {info['dropped']})")
+                return
+            name = str(info["name"])
+            if name not in per_video:
+                for old in per_video.values():
+                    bar.remove_task(old)
+                per_video.clear()
+                per_video[name] = bar.add_task(name, total=int(info["total"]) or None)  # type: ignore[arg-type]
+            bar.update(per_video[name], completed=info["done"])
+
+        summary = build_dataset(cfg, out, base_dir=config.parent, cfg_text=config.read_text(encoding="utf-8"),
+                                workers=workers, scheduler=scheduler, resume=resume, strict=strict,
+                                progress=progress)
+    for e in summary.errors:
+        err_console.print(f"[yellow]skipped:[/yellow] {escape(e)}", highlight=False, soft_wrap=True)
+    splits = ", ".join(f"{k} {v}" for k, v in summary.per_split.items())
+    drops = ", ".join(f"{k} {v}" for k, v in summary.drops.items())
+    console.print(f"{summary.kept} clips kept of {summary.windows} ({splits}); dropped: {drops or 'none'}")
+    if summary.wall_s:
+        console.print(f"{summary.frames / summary.wall_s:.0f} frames/s; dataset in {out} (see build.log)")
 
 
 def main(argv: list[str] | None = None) -> int:

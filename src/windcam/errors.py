@@ -30,3 +30,7 @@ class FetchError(StationDataError):
 
 class VideoError(WindcamError):
     """A video cannot be decoded, is too short, or its start time cannot be found."""
+
+
+class DatasetError(WindcamError):
+    """A dataset cannot be built or resumed in the given output folder."""

@@ -321,17 +321,17 @@ def build_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Scene, Se
     occluders = []
     occ_specs = []
     for s, e in _episodes(erng, cfg.occluders_per_min, cfg.minutes, n, fps, (1.0, 1.6)):
-        sprite = make_occluder_sprite(erng, int(H * erng.uniform(0.92, 1.0)))
+        sprite = make_occluder_sprite(erng, H)
         sw = sprite.shape[1]
-        travel = W + sw
         leftward = bool(erng.integers(0, 2))
-        speed_px = travel / (e - s) * (-1 if leftward else 1)
+        speed_px = (W + sw) / (e - s) * (-1 if leftward else 1)
         x0 = W if leftward else -sw
-        occluders.append(Occluder(s, e, float(x0), float(speed_px), sprite, H - sprite.shape[0]))
+        top = -int(0.1 * sprite.shape[0])  # head at the top edge: head to thighs in view
+        occluders.append(Occluder(s, e, float(x0), float(speed_px), sprite, top))
         occ_specs.append({"start_frame": s, "end_frame": e, "speed_px_per_frame": round(speed_px, 4)})
     defocus = []
     for s, e in _episodes(erng, cfg.defocus_per_min, cfg.minutes, n, fps, (1.5, 4.0)):
-        sigma = float(erng.uniform(4.0, 7.0) * H / 720)
+        sigma = float(erng.uniform(8.0, 12.0) * H / 720)  # autofocus lost: a strong blur
         defocus.append(Defocus(s, e, sigma))
     foc_specs = [{"start_frame": d.start, "end_frame": d.end, "sigma_px": round(d.sigma_px, 4)} for d in defocus]
 

@@ -183,29 +183,33 @@ class Background:
         self._copy(out[b:], self.ground, ground_px)
 
 
-def make_occluder_sprite(rng: np.random.Generator, height_px: int) -> np.ndarray:
-    """A person-sized silhouette with striped, textured clothes (RGBA)."""
-    h = height_px
-    w = int(0.42 * h)
+def make_occluder_sprite(rng: np.random.Generator, frame_h: int) -> np.ndarray:
+    """A passer-by close to the camera (RGBA, 2 × the frame height, so head and torso fill
+    the view), in a coarsely patterned coat so that the pixels it covers change as it moves."""
+    h = int(2.0 * frame_h)
+    w = int(0.8 * h)
     img = np.zeros((h, w, 3), np.uint8)
     alpha = np.zeros((h, w), np.uint8)
     cx = w // 2
-    head_r = int(0.07 * h)
-    body = np.array([[cx - int(0.19 * h), int(0.17 * h)], [cx + int(0.19 * h), int(0.17 * h)],
-                     [cx + int(0.16 * h), int(0.62 * h)], [cx - int(0.16 * h), int(0.62 * h)]], np.int32)
-    legs = [np.array([[cx - int(0.15 * h), int(0.6 * h)], [cx - int(0.02 * h), int(0.6 * h)],
-                      [cx - int(0.04 * h), h - 1], [cx - int(0.15 * h), h - 1]], np.int32),
-            np.array([[cx + int(0.02 * h), int(0.6 * h)], [cx + int(0.15 * h), int(0.6 * h)],
-                      [cx + int(0.15 * h), h - 1], [cx + int(0.04 * h), h - 1]], np.int32)]
-    colour = tuple(int(c) for c in rng.integers(20, 200, 3))
+    head_r = int(0.075 * h)
+    # shoulders to hips, arms at the sides: seen from 1 m the body fills most of the view
+    body = np.array([[cx - int(0.38 * h), int(0.18 * h)], [cx + int(0.38 * h), int(0.18 * h)],
+                     [cx + int(0.33 * h), int(0.62 * h)], [cx - int(0.33 * h), int(0.62 * h)]], np.int32)
+    legs = [np.array([[cx - int(0.3 * h), int(0.6 * h)], [cx - int(0.02 * h), int(0.6 * h)],
+                      [cx - int(0.06 * h), h - 1], [cx - int(0.26 * h), h - 1]], np.int32),
+            np.array([[cx + int(0.02 * h), int(0.6 * h)], [cx + int(0.3 * h), int(0.6 * h)],
+                      [cx + int(0.26 * h), h - 1], [cx + int(0.06 * h), h - 1]], np.int32)]
+    colour = tuple(int(c) for c in rng.integers(100, 150, 3))
     for poly in [body, *legs]:
         cv2.fillPoly(alpha, [poly], 255, cv2.LINE_AA)
         cv2.fillPoly(img, [poly], colour, cv2.LINE_AA)
-    cv2.circle(alpha, (cx, int(0.09 * h)), head_r, 255, -1, cv2.LINE_AA)
-    cv2.circle(img, (cx, int(0.09 * h)), head_r, (200, 160, 130), -1, cv2.LINE_AA)
-    # stripes and texture so that the moving shape changes every pixel it covers
-    stripes = ((np.arange(h)[:, None] // max(h // 24, 2)) % 2).astype(np.float32)
-    texture = 0.55 + 0.9 * stripes + 0.25 * rng.standard_normal((h, w)).astype(np.float32)
+    cv2.circle(alpha, (cx, int(0.1 * h)), head_r, 255, -1, cv2.LINE_AA)
+    cv2.circle(img, (cx, int(0.1 * h)), head_r, (200, 160, 130), -1, cv2.LINE_AA)
+    # a coarse random check of dark to bright patches (a patterned coat): as the shape moves,
+    # most covered pixels change by far more than the occlusion filter's 20 grey levels
+    block = max(h // 60, 2)
+    patches = rng.uniform(0.15, 1.9, (h // block + 1, w // block + 1)).astype(np.float32)
+    texture = np.kron(patches, np.ones((block, block), np.float32))[:h, :w]
     img = np.clip(img.astype(np.float32) * texture[..., None], 0, 255).astype(np.uint8)
     return np.dstack([img, alpha])
 
@@ -264,14 +268,20 @@ def truth_table(scene: Scene, proj: Projection | None = None) -> pd.DataFrame:
     frame = np.arange(n)
     t_ns = (np.round(frame / scene.fps * 1e9)).astype(np.int64)
     occ_box = np.full((n, 4), np.nan)
+    occ_cover = np.zeros(n)
     for o in scene.occluders:
         idx = np.arange(o.start, min(o.end, n))
-        x0 = o.x0_px + (idx - o.start) * o.speed_px
-        occ_box[idx] = np.stack([x0, np.full(idx.size, o.top_px), x0 + o.sprite.shape[1],
-                                 np.full(idx.size, o.top_px + o.sprite.shape[0])], axis=1)
+        x0 = np.round(o.x0_px + (idx - o.start) * o.speed_px).astype(int)
+        sh, sw = o.sprite.shape[:2]
+        occ_box[idx] = np.stack([x0, np.full(idx.size, o.top_px), x0 + sw, np.full(idx.size, o.top_px + sh)], axis=1)
+        # exact silhouette pixels inside the frame, from the alpha column sums of the visible rows
+        rows = o.sprite[max(0, -o.top_px): max(0, min(sh, scene.height - o.top_px)), :, 3]
+        col = np.concatenate([[0.0], np.cumsum(rows.sum(axis=0) / 255.0)])
+        lo = np.clip(-x0, 0, sw)
+        hi = np.clip(scene.width - x0, 0, sw)
+        occ_cover[idx] += np.where(hi > lo, col[hi] - col[lo], 0.0) / (scene.width * scene.height)
     occ_box[:, [0, 2]] = np.clip(occ_box[:, [0, 2]], 0, scene.width)
     occ_box[:, [1, 3]] = np.clip(occ_box[:, [1, 3]], 0, scene.height)
-    occ_area = np.nan_to_num((occ_box[:, 2] - occ_box[:, 0]) * (occ_box[:, 3] - occ_box[:, 1]))
     defocus = np.zeros(n)
     for d in scene.defocus:
         defocus[d.start:min(d.end, n)] = d.sigma_px
@@ -303,7 +313,8 @@ def truth_table(scene: Scene, proj: Projection | None = None) -> pd.DataFrame:
             "tip_dx_px": t.motion.crown_dx[vis] * sc,
             "tip_dy_px": t.motion.crown_dy[vis] * sc,
             "occluded_frac": np.where(area > 0, inter / np.maximum(area, 1e-9), 0.0),
-            "occluder_frame_frac": occ_area[vis] / (scene.width * scene.height),
+            "occluder_x1": occ_box[vis, 0], "occluder_x2": occ_box[vis, 2],
+            "occluder_cover": occ_cover[vis],
             "defocus_sigma_px": defocus[vis],
         }))
     table = pd.concat(rows, ignore_index=True).sort_values(["frame", "tree_id"], kind="stable")

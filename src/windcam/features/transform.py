@@ -1,0 +1,43 @@
+"""Crop and resize: the fixed crop box of the seed (§4.2.2) and the 224×224 greyscale frame."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+__all__ = ["crop_box", "preprocess"]
+
+
+def crop_box(frame_w: int, frame_h: int, *, crop_xyxy: tuple[int, int, int, int] | None = None,
+             size: tuple[int, int] = (1280, 720)) -> tuple[int, int, int, int]:
+    """The crop box in source pixels, clamped to the frame.
+
+    Parameters
+    ----------
+    frame_w, frame_h : int
+        Source frame size, pixels.
+    crop_xyxy : (x1, y1, x2, y2), optional
+        An explicit box; default: a ``size`` box centred in the frame.
+    size : (width, height)
+        Size of the default centred box (1280×720, as in the seed).
+
+    Returns
+    -------
+    (x1, y1, x2, y2) : ints with 0 ≤ x1 < x2 ≤ frame_w, 0 ≤ y1 < y2 ≤ frame_h
+    """
+    if crop_xyxy is None:
+        w, h = min(size[0], frame_w), min(size[1], frame_h)
+        x1, y1 = (frame_w - w) // 2, (frame_h - h) // 2
+        return x1, y1, x1 + w, y1 + h
+    x1, y1, x2, y2 = crop_xyxy
+    x1, x2 = sorted((int(np.clip(x1, 0, frame_w)), int(np.clip(x2, 0, frame_w))))
+    y1, y2 = sorted((int(np.clip(y1, 0, frame_h)), int(np.clip(y2, 0, frame_h))))
+    if x2 - x1 < 2 or y2 - y1 < 2:
+        raise ValueError(f"crop box {crop_xyxy} leaves no image inside a {frame_w}x{frame_h} frame")
+    return x1, y1, x2, y2
+
+
+def preprocess(grey: np.ndarray, box: tuple[int, int, int, int], out_size: int = 224) -> np.ndarray:
+    """Crop ``grey`` (h, w) uint8 to ``box`` and resize bilinearly to (out_size, out_size) uint8."""
+    x1, y1, x2, y2 = box
+    return cv2.resize(grey[y1:y2, x1:x2], (out_size, out_size), interpolation=cv2.INTER_LINEAR)

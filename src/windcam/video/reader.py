@@ -1,0 +1,106 @@
+"""Reading videos with PyAV: stream order, real presentation timestamps, greyscale luma."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterator
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+
+import av
+import numpy as np
+
+from windcam.errors import VideoError
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["VideoInfo", "probe", "iter_frames", "luma"]
+
+
+@dataclass(frozen=True)
+class VideoInfo:
+    """What the container says about a video's first video stream."""
+
+    path: str
+    width: int
+    height: int
+    fps: float  # average frame rate (informative: timing uses the timestamps)
+    frames: int  # as declared (0 when unknown)
+    duration_s: float  # as declared (NaN when unknown)
+    codec: str
+
+
+def _open(path: str | Path) -> av.container.InputContainer:
+    try:
+        return av.open(str(path))
+    except (av.error.FFmpegError, OSError, ValueError) as exc:
+        raise VideoError(f"{path}: cannot open video ({exc})") from None
+
+
+def probe(path: str | Path) -> VideoInfo:
+    """Stream facts without decoding."""
+    with _open(path) as c:
+        if not c.streams.video:
+            raise VideoError(f"{path}: no video stream")
+        s = c.streams.video[0]
+        rate = s.average_rate or s.base_rate or 0
+        dur = float(s.duration * s.time_base) if s.duration is not None and s.time_base else float("nan")
+        if not np.isfinite(dur) and c.duration is not None:
+            dur = c.duration / 1e6
+        return VideoInfo(str(path), s.codec_context.width, s.codec_context.height, float(rate), int(s.frames or 0),
+                         dur, s.codec_context.name)
+
+
+def luma(frame: av.VideoFrame) -> np.ndarray:
+    """The greyscale image of a decoded frame, (h, w) uint8: the Y plane for YUV formats
+    (no conversion), else a conversion to ``gray``. Returns a view where possible."""
+    name = frame.format.name
+    if name.startswith(("yuv", "yuvj", "nv12", "nv21")) and "p10" not in name and "p12" not in name:
+        plane = frame.planes[0]
+        buf = np.frombuffer(plane, np.uint8)
+        return buf.reshape(plane.height, plane.line_size)[:, : plane.width]
+    return frame.to_ndarray(format="gray")
+
+
+def iter_frames(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, av.VideoFrame]]:
+    """Decode the first video stream once, in presentation order.
+
+    Yields
+    ------
+    (pts_s, frame)
+        Presentation time in seconds (the stream's own clock) and the decoded frame.
+
+    Raises
+    ------
+    VideoError
+        The file cannot be opened or decoding fails (the message says at which frame).
+    """
+    c = _open(path)
+    try:
+        if not c.streams.video:
+            raise VideoError(f"{path}: no video stream")
+        s = c.streams.video[0]
+        s.thread_type = "AUTO"
+        s.codec_context.thread_count = threads
+        tb = s.time_base or Fraction(1, 90000)
+        n = 0
+        last = None
+        try:
+            for frame in c.decode(s):
+                pts = frame.pts if frame.pts is not None else frame.dts
+                if pts is None:
+                    raise VideoError(f"{path}: frame {n} has no timestamp")
+                t = float(pts * tb)
+                if last is not None and t <= last:
+                    logger.warning("%s: non-increasing timestamp at frame %d (%.6f s); skipped", path, n, t)
+                    continue
+                last = t
+                n += 1
+                yield t, frame
+        except av.error.FFmpegError as exc:
+            raise VideoError(f"{path}: decoding failed after {n} frames ({exc})") from None
+        if n == 0:
+            raise VideoError(f"{path}: no decodable frames")
+    finally:
+        c.close()
