@@ -62,10 +62,12 @@ class ClipWindow:
         self.frame_index = np.full(n, -1, np.int64)
         self.frame_pts_s = np.full(n, np.nan)
         self.images = [None] * n
+        self.pending = n  # slots still without a frame
+        self.next_slot = 0  # instants are increasing: slots fill in order
 
     @property
     def complete(self) -> bool:
-        return all(im is not None for im in self.images)
+        return self.pending == 0
 
     def stack(self) -> np.ndarray:
         """The sampled images as one array (n, h, w)."""
@@ -103,6 +105,8 @@ class ClipAssembler:
         clip.frame_index[j] = index
         clip.frame_pts_s[j] = pts
         clip.images[j] = self._image(index, get)
+        clip.pending -= 1
+        clip.next_slot = j + 1
 
     def push(self, pts_s: float, get_image: Callable[[], np.ndarray]) -> Iterator[ClipWindow]:
         """Add the next frame; yield the clips it completes."""
@@ -119,12 +123,15 @@ class ClipAssembler:
             self.open.append(ClipWindow(self.next_clip, start, sample_instants(start, clip_s=self.clip_s, n=self.n)))
             self.next_clip += 1
         for clip in self.open:
-            for j in np.flatnonzero((clip.frame_index < 0) & (clip.instants_s <= pts_s + 1e-12)):
-                t = clip.instants_s[j]
+            inst = clip.instants_s
+            j = clip.next_slot
+            while j < inst.size and inst[j] <= pts_s + 1e-12:
+                t = float(inst[j])
                 if self.prev is not None and (t - self.prev[1]) <= (pts_s - t):
-                    self._assign(clip, int(j), *self.prev)  # the previous frame is nearer (ties: earlier)
+                    self._assign(clip, j, *self.prev)  # the previous frame is nearer (ties: earlier)
                 else:
-                    self._assign(clip, int(j), index, pts_s, get_image)
+                    self._assign(clip, j, index, pts_s, get_image)
+                j += 1
         # a clip leaves once complete and the stream has reached its end, so every emitted
         # clip lies within the video however its duration is later estimated
         ends = lambda c: c.start_s + self.clip_s <= pts_s + 1e-12  # noqa: E731
@@ -149,7 +156,7 @@ class ClipAssembler:
         for clip in self.open:
             if clip.start_s - self.first_pts + self.clip_s > dur + 1e-9 or self.prev is None:  # type: ignore[operator]
                 continue
-            for j in np.flatnonzero(clip.frame_index < 0):
-                self._assign(clip, int(j), *self.prev)
+            for j in range(clip.next_slot, clip.instants_s.size):
+                self._assign(clip, j, *self.prev)
             yield clip
         self.open = []

@@ -25,6 +25,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pandas as pd
 import yaml
@@ -176,12 +177,13 @@ def process_video(job: VideoJob, cfg: DatasetConfig, series: WindSeries, work: s
                 dropped.append(record | {"reason": reason})
                 return
             _atomic_npy(folder / f"{clip.index:06d}.npy", frames)  # type: ignore[attr-defined]
-            hist[:] += np.bincount(frames.ravel(), minlength=256)
+            counts = cv2.calcHist([frames.reshape(-1, frames.shape[-1])], [0], None, [256], [0, 256])
+            hist[:] += np.rint(counts.ravel()).astype(np.int64)  # exact: < 2**24 pixels per clip
             rows.append(record)
 
         n = 0
         try:
-            for pts, frame in iter_frames(job.path, threads=cfg.decode_threads):
+            for pts, frame in iter_frames(job.path, threads=cfg.decode_threads, prefetch=16):
                 for clip in asm.push(pts, getter(frame)):
                     emit(clip)
                 n += 1

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import logging
+import queue
+import threading
 from collections.abc import Iterator
 from dataclasses import dataclass
 from fractions import Fraction
@@ -63,7 +65,50 @@ def luma(frame: av.VideoFrame) -> np.ndarray:
     return frame.to_ndarray(format="gray")
 
 
-def iter_frames(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, av.VideoFrame]]:
+def iter_frames(path: str | Path, *, threads: int = 0, prefetch: int = 0) -> Iterator[tuple[float, av.VideoFrame]]:
+    """Decode the first video stream once, in presentation order (see :func:`_decode`).
+
+    With ``prefetch`` > 0 a background thread decodes up to that many frames ahead, so
+    decoding (which releases the GIL) overlaps with the caller's processing.
+    """
+    if prefetch <= 0:
+        yield from _decode(path, threads=threads)
+        return
+    q: queue.Queue[object] = queue.Queue(maxsize=prefetch)
+    stop = threading.Event()
+    done = object()
+
+    def worker() -> None:
+        try:
+            for item in _decode(path, threads=threads):
+                while not stop.is_set():
+                    try:
+                        q.put(item, timeout=0.1)
+                        break
+                    except queue.Full:
+                        continue
+                if stop.is_set():
+                    return
+            q.put(done)
+        except BaseException as exc:  # handed to the consumer
+            q.put(exc)
+
+    thread = threading.Thread(target=worker, name=f"decode:{Path(path).name}", daemon=True)
+    thread.start()
+    try:
+        while True:
+            item = q.get()
+            if item is done:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            yield item  # type: ignore[misc]
+    finally:
+        stop.set()
+        thread.join()
+
+
+def _decode(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, av.VideoFrame]]:
     """Decode the first video stream once, in presentation order.
 
     Yields
@@ -84,6 +129,7 @@ def iter_frames(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, 
         s.thread_type = "AUTO"
         s.codec_context.thread_count = threads
         tb = s.time_base or Fraction(1, 90000)
+        num, den = tb.numerator, tb.denominator
         n = 0
         last = None
         try:
@@ -91,7 +137,7 @@ def iter_frames(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, 
                 pts = frame.pts if frame.pts is not None else frame.dts
                 if pts is None:
                     raise VideoError(f"{path}: frame {n} has no timestamp")
-                t = float(pts * tb)
+                t = pts * num / den
                 if last is not None and t <= last:
                     logger.warning("%s: non-increasing timestamp at frame %d (%.6f s); skipped", path, n, t)
                     continue

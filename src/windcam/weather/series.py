@@ -198,10 +198,7 @@ class WindSeries:
             raise ValueError(f"column must be 'wind_kmh' or 'gust_kmh', got {column!r}")
         gap = pd.Timedelta(max_gap) if max_gap is not None else 2 * self.cadence
         q = _as_utc_ns(times)
-        values = self.data[column].to_numpy(dtype=float)
-        ok = ~np.isnan(values)
-        t = self.time_utc.as_unit("ns").asi8[ok]
-        v = values[ok]
+        t, v = self._valid(column)
         out = np.full(q.shape, np.nan)
         if t.size == 0:
             return out
@@ -217,6 +214,15 @@ class WindSeries:
         res[~within] = np.nan
         out[inside] = res
         return out
+
+    def _valid(self, column: str) -> tuple[np.ndarray, np.ndarray]:
+        """(instants as int64 ns, values) of the non-missing observations of ``column`` (cached)."""
+        cache = self.__dict__.setdefault("_valid_cache", {})
+        if column not in cache:
+            values = self.data[column].to_numpy(dtype=float)
+            ok = ~np.isnan(values)
+            cache[column] = (self.time_utc.as_unit("ns").asi8[ok], values[ok])
+        return cache[column]
 
     # ------------------------------------------------------------------ aggregates
     def resample(self, rule: str = "10min") -> pd.DataFrame:
@@ -238,6 +244,8 @@ class WindSeries:
 
 def _as_utc_ns(times: object) -> np.ndarray:
     """Instants as int64 nanoseconds since the epoch (UTC); naive values are UTC."""
+    if isinstance(times, np.ndarray) and times.dtype == np.dtype("datetime64[ns]"):
+        return times.view(np.int64)
     if isinstance(times, (str, pd.Timestamp)):
         times = [times]
     arr = np.asarray(times)
