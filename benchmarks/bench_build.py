@@ -31,13 +31,12 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _util import machine  # noqa: E402
-
-from windcam.config import validate_config  # noqa: E402
-from windcam.dataset import DatasetConfig, build_dataset  # noqa: E402
-from windcam.features import crop_box, preprocess  # noqa: E402
-from windcam.sim import SimConfig, run_sim  # noqa: E402
-from windcam.video.reader import luma  # noqa: E402
+from _util import machine
+from windcam.config import validate_config
+from windcam.dataset import DatasetConfig, build_dataset
+from windcam.features import crop_box, preprocess
+from windcam.sim import SimConfig, run_sim
+from windcam.video.reader import luma
 
 
 def decode_only(paths: list[Path]) -> tuple[int, float]:
@@ -153,13 +152,14 @@ def main() -> None:
             summary = build_dataset(cfg, tmp / f"ds{k}")
             t_build = min(t_build, time.perf_counter() - t0)
         fps_dec, fps_build = n_dec / t_dec, summary.frames / t_build
-        print(f"videos: {len(result.videos)} x {args.minutes:g} min, 1280x720 30 fps (x264 {args.preset}), {n_dec} frames, "
-              f"{summary.kept} clips kept of {summary.windows}")
+        print(f"videos: {len(result.videos)} x {args.minutes:g} min, 1280x720 30 fps (x264 {args.preset}), "
+              f"{n_dec} frames, {summary.kept} clips kept of {summary.windows}")
         print(f"decode only (PyAV, threaded): {fps_dec:8.1f} frames/s")
         print(f"windcam dataset build:        {fps_build:8.1f} frames/s  ({summary.windows / t_build:.1f} clips/s)")
         ratio = fps_build / fps_dec
         print(f"ratio build/decode: {ratio:.2f} (target >= 0.8) -> {'PASS' if ratio >= 0.8 else 'FAIL'}")
-        per_clip = naive_per_clip(result.videos[0], args.naive_clips)
+        n_naive = max(1, min(args.naive_clips, summary.windows // len(result.videos)))
+        per_clip = naive_per_clip(result.videos[0], n_naive)
         naive_fps = summary.frames / (per_clip * summary.windows)
         print(f"naive per-clip decoding:      {naive_fps:8.1f} frames/s equivalent ({per_clip * 1e3:.0f} ms/clip); "
               f"build is {fps_build / naive_fps:.1f}x faster")

@@ -19,15 +19,15 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _util import machine  # noqa: E402
+from _util import machine
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
-import cv2  # noqa: E402
+import cv2
 
-from windcam.sim import SimConfig  # noqa: E402
-from windcam.sim.run import Synoptic, build_scene, plan_days  # noqa: E402
-from windcam.sim.scene import project, render  # noqa: E402
-from windcam.video.writer import VideoWriter  # noqa: E402
+from windcam.sim import SimConfig
+from windcam.sim.run import Synoptic, build_scene, plan_days
+from windcam.sim.scene import project, render
+from windcam.video.writer import VideoWriter
 
 
 def bench(preset: str, width: int, height: int, seconds: float, tmp: Path) -> dict[str, float]:

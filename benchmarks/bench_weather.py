@@ -18,9 +18,8 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _util import best_of, machine  # noqa: E402
-
-from windcam.weather import StationInfo, WindSeries, read_station_files, write_bulk_hourly_v4  # noqa: E402
+from _util import best_of, machine
+from windcam.weather import StationInfo, WindSeries, read_station_files, write_bulk_hourly_v4
 
 
 def make_year(out: Path, seed: int = 0) -> list[Path]:

@@ -11,12 +11,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from windcam.sim import SimConfig, run_sim  # noqa: E402
-from windcam.sim.trees import SPECIES, simulate_motion  # noqa: E402
-from windcam.sim.wind import turbulence  # noqa: E402
+from windcam.sim import SimConfig, run_sim
+from windcam.sim.trees import SPECIES, simulate_motion
+from windcam.sim.wind import turbulence
 
 IMG = Path(__file__).resolve().parents[1] / "img"
 

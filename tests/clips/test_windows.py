@@ -53,7 +53,8 @@ def test_counts_and_sampling_cfr():
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.floats(0.005, 0.2), min_size=30, max_size=400), st.sampled_from([(2.7, 1.0), (2.7, 2.7), (1.0, 0.5)]))
+@given(st.lists(st.floats(0.005, 0.2), min_size=30, max_size=400),
+       st.sampled_from([(2.7, 1.0), (2.7, 2.7), (1.0, 0.5)]))
 def test_nearest_frames_vfr(gaps, windows):
     clip_s, stride_s = windows
     pts = np.cumsum([0.0, *gaps])
