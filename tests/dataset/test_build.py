@@ -271,3 +271,27 @@ def test_bad_inputs_reported_and_skipped(sim_run, eccc_dir, tmp_path):
     assert "errors:" in log and "does not cover" in log
     with pytest.raises(VideoError):
         build(cfg, folder / "strict", strict=True)
+
+
+def test_existing_scheduler_identical(built, tmp_path):
+    from dask.distributed import LocalCluster
+
+    _, out, cfg_path = built
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        build(cfg_path, tmp_path / "sched", scheduler=cluster.scheduler_address)
+    assert data_file_digests(tmp_path / "sched") == data_file_digests(out)
+
+
+def test_cli_build_and_errors(sim_run, tmp_path, capsys):
+    from windcam.cli import main
+
+    _, sim = sim_run
+    cfg = write_config(sim, stride_s=2.7)
+    assert main(["dataset", "build", str(cfg), "--out", str(tmp_path / "cli")]) == 0
+    assert "clips kept of" in capsys.readouterr().out
+    bad = sim / "bad_cli.yaml"
+    bad.write_text("videos: [videos/*.mp4]\nstation: [station/*.csv]\nstrde_s: 2\n")
+    assert main(["dataset", "build", str(bad), "--out", str(tmp_path / "never")]) == 2
+    assert "did you mean 'stride_s'" in capsys.readouterr().err
+    assert not (tmp_path / "never").exists()

@@ -136,3 +136,34 @@ def test_yolo_export_trains_one_epoch(run, tmp_path):
     model.train(data=str(yolo / "data.yaml"), epochs=1, imgsz=320, batch=4, workers=0, device="cpu",
                 plots=False, amp=False, project=str(tmp_path / "runs"), name="t", exist_ok=True, verbose=False)
     assert (tmp_path / "runs" / "t" / "weights" / "last.pt").is_file()
+
+
+def test_vehicle_turns_and_missing_hours(tmp_path):
+    cfg = SimConfig(preset="vehicle-turns", days=1, minutes=0.1, seed=4, width=192, height=108,
+                    station={"missing_hours_frac": 0.2}, start_date="2024-03-01", end_date="2024-03-10")
+    result = run_sim(cfg, tmp_path / "turns")
+    truth = pd.read_parquet(result.truth[0])
+    assert truth["tree_id"].nunique() >= 3
+    # turning changes each tree's distance, so its image size changes along the track
+    heights = truth.groupby("tree_id").apply(lambda g: (g["y2"] - g["y1"]).max() / (g["y2"] - g["y1"]).min())
+    assert heights.max() > 1.02
+    series = read_station_files(result.station_files)
+    assert 0.1 < series.n_missing / len(series) < 0.3
+    text = result.station_files[0].read_text(encoding="utf-8-sig")
+    assert '"","M"' in text  # missing speeds are written blank with flag M, as ECCC does
+
+
+def test_sim_cli_config_and_flags(tmp_path, capsys):
+    from windcam.cli import main
+
+    cfg = tmp_path / "sim.yaml"
+    cfg.write_text("preset: phase1\ndays: 1\nminutes: 0.05\nwidth: 160\nheight: 96\nseed: 3\n")
+    code = main(["sim", "--config", str(cfg), "--size", "128x72", "--out", str(tmp_path / "o"),
+                 "--preview", str(tmp_path / "p.png")])
+    assert code == 0
+    scene = json.loads((tmp_path / "o" / "scene.json").read_text())
+    assert scene["config"]["width"] == 128 and scene["config"]["minutes"] == 0.05
+    assert (tmp_path / "p.png").is_file()
+    cfg.write_text("preset: phase1\nminuts: 1\n")
+    assert main(["sim", "--config", str(cfg), "--out", str(tmp_path / "x")]) == 2
+    assert "did you mean 'minutes'" in capsys.readouterr().err

@@ -206,3 +206,19 @@ def test_swob_fallback_to_2_and_1_minute(eccc_dir, tmp_path):
 def test_swob_files_concatenate(eccc_dir):
     files = [eccc_dir / "2020-05-31-0200-CYBQ-AUTO-swob.xml"]
     assert len(read_station_files(files * 2)) == 1
+
+
+def test_geomet_csv_and_geojson_agree(tmp_path):
+    rows = [("2024-05-01T10:00:00", 12, 27, ""), ("2024-05-01T11:00:00", 0, 0, ""),
+            ("2024-05-01T12:00:00", "", "", "M"), ("2024-05-01T13:00:00", 30, 36, "E")]
+    lines = ["x,y,CLIMATE_IDENTIFIER,STATION_NAME,UTC_DATE,WIND_SPEED,WIND_DIRECTION,WIND_SPEED_FLAG"]
+    lines += [f"-75.67,45.32,6106001,OTTAWA INTL A,{t},{s},{d},{f}" for t, s, d, f in rows]
+    csv_path = tmp_path / "climate-hourly.csv"
+    csv_path.write_text("\n".join(lines) + "\n")
+    s = read_station_file(csv_path)
+    assert s.station.source_format == "geomet-climate-hourly-csv" and s.station.climate_id == "6106001"
+    assert s.station.lat == 45.32 and s.station.lon == -75.67 and s.station.lst_offset_h is None
+    np.testing.assert_array_equal(s.wind_kmh, [12, 0, np.nan, 30])
+    np.testing.assert_array_equal(s.data["dir_deg"].to_numpy(), [270, np.nan, np.nan, 360])
+    assert s.data["flag"].tolist() == ["", "", "M", "E"]
+    assert s.time_utc[0] == pd.Timestamp("2024-05-01T10:00Z")
