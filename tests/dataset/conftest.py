@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
@@ -39,3 +41,31 @@ def built(sim_run, tmp_path_factory):
     summary = build_dataset(load_config(cfg_path, DatasetConfig), out, base_dir=sim,
                             cfg_text=cfg_path.read_text())
     return summary, out, cfg_path
+
+
+def filter_scores(out: Path, sim: Path, *, fps: float = 30.0) -> dict[str, tuple[int, int, float, float]]:
+    """(truth count, flagged count, precision, recall) of the blur and occlusion filters of a
+    built dataset against the simulator's truth.
+
+    Truth: the first sampled frame is out of focus (blur); a passer-by hides at least 30 %
+    of the view in two consecutive sampled frames (occlusion). Flagged: the clip's recorded
+    blur variance < 80, or occlusion fraction > 0.4 (kept and dropped clips alike).
+    """
+    clips = pd.concat([pd.read_csv(out / "clips_metadata.csv"), pd.read_csv(out / "clips_dropped.csv")],
+                      ignore_index=True)
+    truth_blur, truth_occ, pred_blur, pred_occ = [], [], [], []
+    for video, group in clips.groupby("video"):
+        truth = pd.read_parquet(sim / "truth" / (video[:-4] + ".parquet")).groupby("frame").first()
+        for r in group.itertuples():
+            idx = np.clip(np.round((r.start_pts_s + np.arange(20) * 0.135) * fps).astype(int), 0, len(truth) - 1)
+            cover = truth["occluder_cover"].iloc[idx].to_numpy()
+            truth_blur.append(truth["defocus_sigma_px"].iloc[idx[0]] > 0)
+            truth_occ.append(np.minimum(cover[:-1], cover[1:]).max() >= 0.3)
+            pred_blur.append(r.blur_var < 80)
+            pred_occ.append(r.occlusion_frac > 0.4)
+    scores = {}
+    for name, t, p in (("blur", truth_blur, pred_blur), ("occlusion", truth_occ, pred_occ)):
+        t, p = np.array(t), np.array(p)
+        tp = int((t & p).sum())
+        scores[name] = (int(t.sum()), int(p.sum()), tp / max(int(p.sum()), 1), tp / max(int(t.sum()), 1))
+    return scores

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tests.dataset.conftest import write_config
+from tests.dataset.conftest import filter_scores, write_config
 from windcam.clips import expected_clip_count
 from windcam.config import load_config
 from windcam.dataset import DatasetConfig, build_dataset, data_file_digests
@@ -93,25 +93,8 @@ def test_labels_equal_independent_interpolation(built, sim_run):
 def test_filters_against_simulator_truth(built, sim_run):
     _, out, _ = built
     _, sim = sim_run
-    meta, dropped = all_clips(out)
-    clips = pd.concat([meta, dropped], ignore_index=True)
-    truth_blur, truth_occ, pred_blur, pred_occ = [], [], [], []
-    for video, group in clips.groupby("video"):
-        truth = pd.read_parquet(sim / "truth" / (video[:-4] + ".parquet")).groupby("frame").first()
-        for r in group.itertuples():
-            idx = np.clip(np.round((r.start_pts_s + np.arange(20) * 0.135) * FPS).astype(int), 0, len(truth) - 1)
-            # truth: the first sampled frame is out of focus; a passer-by hides >= 30 % of the
-            # view in two consecutive sampled frames
-            cover = truth["occluder_cover"].iloc[idx].to_numpy()
-            truth_blur.append(truth["defocus_sigma_px"].iloc[idx[0]] > 0)
-            truth_occ.append(np.minimum(cover[:-1], cover[1:]).max() >= 0.3)
-            pred_blur.append(r.blur_var < 80)
-            pred_occ.append(r.occlusion_frac > 0.4)
-    for name, t, p in (("blur", truth_blur, pred_blur), ("occlusion", truth_occ, pred_occ)):
-        t, p = np.array(t), np.array(p)
-        assert t.sum() >= 10, name
-        tp = int((t & p).sum())
-        precision, recall = tp / max(p.sum(), 1), tp / t.sum()
+    for name, (n_truth, _, precision, recall) in filter_scores(out, sim).items():
+        assert n_truth >= 10, name
         assert precision >= 0.9 and recall >= 0.9, (name, precision, recall)
 
 
