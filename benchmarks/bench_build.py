@@ -9,7 +9,7 @@ naive per-clip-decoding approach.
    (what a per-clip cutter does), timed on the first clips of one video and extrapolated.
 3. Peak RSS (``--rss-hours 1``): a long synthetic 1920x1080 30 fps video (a scrolling
    texture with a swaying shape, written once to a cache folder) is built in a child
-   process whose peak resident memory is read from ``wait4``. Target: <= 1 GB for 1 h.
+   process that reports its own peak resident memory (``VmHWM``). Target: <= 1 GB for 1 h.
 
     python benchmarks/bench_build.py [--minutes 1] [--days 4] [--rss-hours 0]
 """
@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import subprocess
 import sys
 import tempfile
@@ -112,16 +111,17 @@ def rss_build(video: Path, start: pd.Timestamp, hours: float, tmp: Path) -> tupl
         cfg = validate_config(DatasetConfig, {{"videos": [{str(video)!r}], "station": [{str(station)!r}],
               "start_times": {{{video.name!r}: {start.isoformat()!r}}}}})
         s = build_dataset(cfg, {str(out)!r})
-        print(s.kept)
+        # VmHWM: this process's own peak (ru_maxrss would include the parent's pages at fork)
+        hwm = [l for l in open("/proc/self/status") if l.startswith("VmHWM")][0].split()[1]
+        print(s.kept, hwm)
     """)
     t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    _, status, usage = os.wait4(proc.pid, 0)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     wall = time.perf_counter() - t0
-    kept = int(proc.stdout.read().strip() or 0) if proc.stdout else 0
-    if status != 0:
-        raise SystemExit(f"RSS build failed with status {status}")
-    return usage.ru_maxrss / 1024.0, wall, kept
+    if proc.returncode != 0:
+        raise SystemExit(f"RSS build failed: {proc.stderr[-2000:]}")
+    kept, hwm_kb = proc.stdout.split()[-2:]
+    return int(hwm_kb) / 1024.0, wall, int(kept)
 
 
 def main() -> None:
