@@ -25,13 +25,14 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
+import av
 import cv2
 import numpy as np
 import pandas as pd
 import yaml
 
 from windcam import __version__
-from windcam.clips.windows import ClipAssembler, class_ids, expected_clip_count
+from windcam.clips.windows import ClipAssembler, ClipWindow, class_ids, expected_clip_count
 from windcam.dataset.config import DatasetConfig
 from windcam.errors import DatasetError, VideoError
 from windcam.features.quality import blur_variance, occlusion_fraction
@@ -150,12 +151,12 @@ def process_video(job: VideoJob, cfg: DatasetConfig, series: WindSeries, work: s
         asm = ClipAssembler(clip_s=cfg.clip_s, stride_s=cfg.stride_s, n=cfg.frames)
         clip_ns = int(round(cfg.clip_s * 1e9))
 
-        def getter(frame: object) -> Callable[[], np.ndarray]:
-            return lambda: preprocess(luma(frame), box, cfg.out_size)  # type: ignore[arg-type]
+        def getter(frame: av.VideoFrame) -> Callable[[], np.ndarray]:
+            return lambda: preprocess(luma(frame), box, cfg.out_size)
 
-        def emit(clip: object) -> None:
-            frames = clip.stack()  # type: ignore[attr-defined]
-            start_ns = job.start_utc_ns + int(round((clip.start_s - asm.first_pts) * 1e9))  # type: ignore[attr-defined]
+        def emit(clip: ClipWindow) -> None:
+            frames = clip.stack()
+            start_ns = job.start_utc_ns + int(round((clip.start_s - (asm.first_pts or 0.0)) * 1e9))
             mid_ns = start_ns + clip_ns // 2
             wind = float(series.at(np.array([mid_ns], dtype="datetime64[ns]"), max_gap=max_gap)[0])
             blur = blur_variance(frames[0])
@@ -167,16 +168,15 @@ def process_video(job: VideoJob, cfg: DatasetConfig, series: WindSeries, work: s
                 reason = "blur"
             elif occ > cfg.occlusion_frac:
                 reason = "occlusion"
-            record = {"index": int(clip.index), "t_start_ns": start_ns, "t_mid_ns": mid_ns,  # type: ignore[attr-defined]
+            record = {"index": int(clip.index), "t_start_ns": start_ns, "t_mid_ns": mid_ns,
                       "wind_kmh": wind if math.isfinite(wind) else None,
-                      "start_pts_s": float(clip.start_s),  # type: ignore[attr-defined]
-                      "start_frame": int(clip.frame_index[0]),  # type: ignore[attr-defined]
+                      "start_pts_s": float(clip.start_s), "start_frame": int(clip.frame_index[0]),
                       "blur_var": round(blur, 6), "occlusion_frac": round(occ, 6)}
             if reason:
                 drops[reason] += 1
                 dropped.append(record | {"reason": reason})
                 return
-            _atomic_npy(folder / f"{clip.index:06d}.npy", frames)  # type: ignore[attr-defined]
+            _atomic_npy(folder / f"{clip.index:06d}.npy", frames)
             counts = cv2.calcHist([frames.reshape(-1, frames.shape[-1])], [0], None, [256], [0, 256])
             hist[:] += np.rint(counts.ravel()).astype(np.int64)  # exact: < 2**24 pixels per clip
             rows.append(record)
