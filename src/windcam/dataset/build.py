@@ -302,8 +302,11 @@ def build_dataset(cfg: DatasetConfig, out: str | Path, *, base_dir: str | Path =
     state = _check_out(out, digest, resume)
     if state == "done":
         meta = pd.read_csv(out / "clips_metadata.csv")
+        dropped = pd.read_csv(out / "clips_dropped.csv") if (out / "clips_dropped.csv").is_file() else pd.DataFrame()
+        drops = {k: int((dropped["reason"] == k).sum()) for k in DROP_REASONS} if len(dropped) else {}
         logger.info("%s: already built from this config", out)
-        return BuildSummary(out, len(meta), len(meta), {}, [], 0, 0.0, meta["split"].value_counts().to_dict())
+        return BuildSummary(out, len(meta), len(meta) + len(dropped), drops, [], 0, 0.0,
+                            meta["split"].value_counts().to_dict())
     series = read_station_files(stations, lst_offset_h=cfg.lst_offset_h)
     work = out / ".work"
     work.mkdir(parents=True, exist_ok=True)
