@@ -441,7 +441,7 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
     station_files = []
     for (year, month), series in sorted(record.hourly.items()):
         path = out / "station" / f"en_climate_hourly_{st.province}_{st.climate_id}_{month:02d}-{year}_P1H.csv"
-        station_files.append(write_bulk_hourly_v4(series, path, province=st.province))
+        station_files.append(write_bulk_hourly_v4(series, path))
     write_plain_csv(record.ten_minute, out / "station" / "wind_10min.csv")
     hourly_read = read_station_files(station_files)  # labels as a user's reader sees them
     ten_read = read_station_files([out / "station" / "wind_10min.csv"])

@@ -9,7 +9,6 @@ its image column is ``W/2 + f · lateral / forward`` and its scale ``f / forward
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -72,14 +71,6 @@ class Occluder:
     speed_px: float
     sprite: np.ndarray  # RGBA
     top_px: int
-
-    @functools.cached_property
-    def rgb(self) -> np.ndarray:
-        return np.ascontiguousarray(self.sprite[..., :3])
-
-    @functools.cached_property
-    def alpha(self) -> np.ndarray:
-        return np.ascontiguousarray(self.sprite[..., 3])
 
 
 @dataclass(frozen=True)

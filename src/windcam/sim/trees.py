@@ -18,7 +18,6 @@ at 20–28, small trees swaying at 29–38, large branches at 39–49, whole tre
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
@@ -189,20 +188,6 @@ class TreeSprite:
     branch_blobs: np.ndarray
     flutter_fields: np.ndarray
     coarse: int
-
-    @property
-    def rgb(self) -> np.ndarray:
-        """Colour channels, contiguous (h, w, 3)."""
-        return self._planes[0]
-
-    @property
-    def alpha(self) -> np.ndarray:
-        """Opacity (h, w)."""
-        return self._planes[1]
-
-    @functools.cached_property
-    def _planes(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.ascontiguousarray(self.rgba[..., :3]), np.ascontiguousarray(self.rgba[..., 3])
 
 
 def _in_crown(shape: str, dx: np.ndarray, dy: np.ndarray) -> np.ndarray:

@@ -10,11 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
-    "block_means",
     "correlated_turbulence",
     "gust_factor",
     "kaimal_psd",
-    "synoptic_wind",
     "turbulence",
 ]
 
@@ -84,26 +82,6 @@ def correlated_turbulence(rng: np.random.Generator, n_trees: int, n: int, dt_s: 
                        count=n_trees + 1)
     rho = float(np.clip(correlation, 0.0, 1.0))
     return np.sqrt(rho) * parts[:1] + np.sqrt(1.0 - rho) * parts[1:]
-
-
-def synoptic_wind(rng: np.random.Generator, t_s: np.ndarray, *, day_mean_kmh: float,
-                  drift: float = 0.2) -> np.ndarray:
-    """A day's mean wind drifting smoothly (periods of 3–12 h), km/h at instants ``t_s``.
-
-    ``t_s`` are seconds since the day's 00:00; the drift has relative amplitude ``drift``.
-    """
-    k = 3
-    periods = rng.uniform(3 * 3600, 12 * 3600, k)
-    phases = rng.uniform(0, 2 * np.pi, k)
-    weights = rng.dirichlet(np.ones(k))
-    shape = sum(w * np.sin(2 * np.pi * t_s / p + ph) for w, p, ph in zip(weights, periods, phases, strict=True))
-    return np.maximum(day_mean_kmh * (1.0 + drift * np.sqrt(2.0) * shape), 0.3)
-
-
-def block_means(values: np.ndarray, block: int) -> np.ndarray:
-    """Means of consecutive non-overlapping blocks of ``block`` samples (trailing part dropped)."""
-    m = values.shape[-1] // block
-    return values[..., : m * block].reshape(*values.shape[:-1], m, block).mean(axis=-1)
 
 
 def gust_factor(wind_kmh: np.ndarray, fs_hz: float, *, gust_s: float = 3.0, mean_s: float = 600.0) -> np.ndarray:

@@ -257,7 +257,7 @@ def read_bulk_hourly(path: str | Path, *, lst_offset_h: float | None = None) -> 
                                   lst_offset_h=lst_offset_h)
 
 
-def write_bulk_hourly_v4(series: WindSeries, path: str | Path, *, province: str = "ON") -> Path:
+def write_bulk_hourly_v4(series: WindSeries, path: str | Path) -> Path:
     """Write a series as an ECCC bulk hourly CSV in header variant V4 (atomically).
 
     Times are written in the station's LST (``series.station.lst_offset_h``); wind speed

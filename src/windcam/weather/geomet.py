@@ -61,22 +61,20 @@ def _utc(value: Any, *, source: str) -> pd.Timestamp:
     return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
 
 
-def _swob_record(values: Mapping[str, Any], *, source: str) -> tuple[float, float, float, pd.Timedelta | None]:
-    """(speed, gust, direction, averaging period) from SWOB element values."""
+def _swob_record(values: Mapping[str, Any]) -> tuple[float, float, float]:
+    """(speed, gust, direction) from SWOB element values: the longest mean available."""
     speed = direction = np.nan
-    period = None
-    for key, dir_key, per in SWOB_SPEED_KEYS:
+    for key, dir_key, _ in SWOB_SPEED_KEYS:
         if key in values and not np.isnan(_num(values[key])):
             speed = _num(values[key])
             direction = _num(values.get(dir_key))
-            period = per
             break
     gust = _num(values.get(SWOB_GUST_KEY))
     if not speed > 0 or not 0 < direction <= 360:
         direction = np.nan
     if speed < 0:
         speed = np.nan
-    return speed, gust, direction, period
+    return speed, gust, direction
 
 
 def _series(rows: list[tuple[pd.Timestamp, float, float, float, str]], station: StationInfo,
@@ -121,7 +119,7 @@ def parse_swob_xml(text: str | bytes, *, source: str = "<swob>") -> WindSeries:
         for key in ("stn_nam", "clim_id", "msc_id", "lat", "long"):
             if key in values:
                 info.setdefault(key, values[key])
-        speed, gust, direction, _ = _swob_record(values, source=source)
+        speed, gust, direction = _swob_record(values)
         rows.append((_utc(values["date_tm"], source=source), speed, gust, direction, ""))
     if not rows:
         raise StationDataError(f"{source}: no SWOB observations (om:Observation) in the XML")
@@ -193,7 +191,7 @@ def parse_geojson(doc: Any, *, source: str = "<geojson>") -> WindSeries:
         for f in feats:
             p = f["properties"]
             when = p.get("date_tm-value") or p.get("obs_date_tm")
-            speed, gust, direction, _ = _swob_record(p, source=source)
+            speed, gust, direction = _swob_record(p)
             rows.append((_utc(when, source=source), speed, gust, direction, ""))
         station = StationInfo(
             name=props0.get("stn_nam-value"), climate_id=props0.get("clim_id-value") or props0.get("msc_id-value"),
