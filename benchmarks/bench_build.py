@@ -31,6 +31,7 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _util import machine
+from windcam.clips import ClipSpec
 from windcam.config import validate_config
 from windcam.dataset import DatasetConfig, build_dataset
 from windcam.features import crop_box, preprocess
@@ -52,10 +53,11 @@ def decode_only(paths: list[Path]) -> tuple[int, float]:
 
 def naive_per_clip(path: Path, clips: int) -> float:
     """Seconds per clip when every clip opens, seeks and decodes its own frames."""
+    spec = ClipSpec()
     t0 = time.perf_counter()
-    for k in range(clips):
-        start, end = float(k), k + 2.7
-        targets = start + np.arange(20) * 0.135
+    for start in spec.window_starts(clips * spec.stride_s + spec.clip_s)[:clips]:
+        end = start + spec.clip_s
+        targets = spec.sample_instants(start)
         with av.open(str(path)) as c:
             s = c.streams.video[0]
             s.thread_type = "AUTO"

@@ -1,4 +1,5 @@
-"""Shared fixtures: the real data in ../shared/data, a local HTTP server."""
+"""Common fixtures: the real data vendored in tests/data (see tests/data/SOURCES.md), a
+local HTTP server, and a guard that fails any test reaching beyond loopback."""
 
 from __future__ import annotations
 
@@ -11,8 +12,17 @@ from pathlib import Path
 
 import pytest
 
-SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-ECCC = SHARED_DATA / "eccc"
+DATA = Path(__file__).resolve().parent / "data"
+ECCC = DATA / "eccc"
+MOT15 = DATA / "mot15"
+TREE_VIDEO = DATA / "video" / "tree_window.mp4"
+
+
+def fixture_path(path: Path) -> Path:
+    """``path`` under tests/data; a missing fixture fails the test (it never skips)."""
+    if not path.exists():
+        pytest.fail(f"test fixture {path} is missing: tests/data is part of the repository (see SOURCES.md)")
+    return path
 
 
 _LOOPBACK = ("127.", "localhost", "::1")
@@ -36,9 +46,12 @@ def _no_network(monkeypatch: pytest.MonkeyPatch) -> None:
 
 @pytest.fixture(scope="session")
 def eccc_dir() -> Path:
-    if not ECCC.is_dir():
-        pytest.skip(f"real ECCC fixtures not found at {ECCC}")
-    return ECCC
+    return fixture_path(ECCC)
+
+
+@pytest.fixture(scope="session")
+def tree_video() -> Path:
+    return fixture_path(TREE_VIDEO)
 
 
 @dataclass

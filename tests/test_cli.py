@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import pandas as pd
+import pytest
 
 from windcam.cli import main
 
@@ -47,12 +48,33 @@ def test_parse_writes_exact_columns(capsys, eccc_dir, tmp_path):
 def test_data_error_is_one_red_line_exit_1(capsys, eccc_dir):
     code, out, err = run(capsys, "weather", "show", str(eccc_dir / "en_climate_daily_ON_6106001_2019_P1D.csv"))
     assert code == 1 and "daily data" in err and "Traceback" not in err
-    assert err.strip().count("\n") == 0 or len(err.strip().splitlines()) <= 3  # one (wrapped) line
+    assert len(err.splitlines()) == 1 and err.startswith("error: ") and out == ""
 
 
-def test_missing_offset_error(capsys, eccc_dir):
+def test_missing_offset_error_names_the_flag_library_names_the_setting(capsys, eccc_dir):
+    from windcam.errors import StationDataError
+    from windcam.weather import read_station_file
+
     code, _, err = run(capsys, "weather", "show", str(eccc_dir / "test_climate_data.csv"))
-    assert code == 1 and "--lst-offset" in err
+    assert code == 1 and "(--lst-offset)" in err and "lst_offset_h" not in err and len(err.splitlines()) == 1
+    with pytest.raises(StationDataError) as info:
+        read_station_file(eccc_dir / "test_climate_data.csv")
+    assert "(lst_offset_h)" in str(info.value) and "--" not in str(info.value)
+
+
+def test_library_messages_name_no_cli_flags():
+    """Flags belong to the CLI: no library module spells one in a message."""
+    import re
+    from pathlib import Path
+
+    import windcam
+
+    root = Path(windcam.__file__).parent
+    flag = re.compile(r"""["'][^"'\n]*(?<![\w-])--[a-z][a-z-]+""")
+    offenders = [f"{p.relative_to(root)}:{i}" for p in root.rglob("*.py") if "cli" not in p.parts
+                 for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
+                 if flag.search(line) and ("Error(" in line or "warning(" in line or "f\"" in line)]
+    assert offenders == []
 
 
 def test_config_error_exit_2(capsys, eccc_dir, tmp_path):
@@ -69,6 +91,31 @@ def test_usage_error_exit_2(capsys):
     assert code == 2
     code, _, err = run(capsys, "weather", "fetch", "--out", "x", "--start", "2024-01-01", "--end", "2024-01-02")
     assert code == 2 and "--climate-id" in err
+    code, _, err = run(capsys, "weather", "fetch", "--out", "x", "--climate-id", "1", "--start", "2024-02-01",
+                       "--end", "2024-01-02")
+    assert code == 2 and "ends (--end) on 2024-01-02, before it starts (--start) on 2024-02-01" in err
+
+
+def test_show_counts_absent_months_and_lists_gaps(capsys, eccc_dir, tmp_path):
+    """January and March of one station, February absent: absent hours are missing, the
+    gap is listed, and max_gap_s (weather config) decides what counts as a gap."""
+    from windcam.weather import read_station_file, write_plain_csv
+
+    jan = read_station_file(eccc_dir / PG)
+    mar = jan.data.copy()
+    mar.index = mar.index + pd.Timedelta(days=59)
+    write_plain_csv(jan, tmp_path / "jan.csv")
+    write_plain_csv(type(jan)(data=mar, station=jan.station), tmp_path / "mar.csv")
+    code, out, _ = run(capsys, "weather", "show", str(tmp_path / "jan.csv"), str(tmp_path / "mar.csv"), "--json")
+    info = json.loads(out)
+    assert code == 0 and info["rows"] == 2 * 744 and info["absent_rows"] == 59 * 24 - 744
+    assert info["missing"] == info["expected_rows"] - info["valid"] and info["gaps"] == 1
+    assert info["gap_list"][0] == ["2022-02-01T07:00:00Z", "2022-03-01T08:00:00Z"]
+    cfg = tmp_path / "w.yaml"
+    cfg.write_text(f"weather:\n  max_gap_s: {40 * 86400}\n")
+    code, out, _ = run(capsys, "weather", "show", str(tmp_path / "jan.csv"), str(tmp_path / "mar.csv"), "--json",
+                       "--config", str(cfg))
+    assert code == 0 and json.loads(out)["gaps"] == 0 and json.loads(out)["max_gap_s"] == 40 * 86400
 
 
 def test_fetch_cli(capsys, http_server, eccc_dir, tmp_path):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from pydantic import Field
+from pydantic import Field, ValidationError
 
 from windcam.config import StageConfig, dump_config, load_config, validate_config
 from windcam.errors import ConfigError
@@ -58,7 +58,7 @@ def test_section_and_frozen(tmp_path):
     f.write_text("weather:\n  lst_offset_h: -5\nother: 1\n")
     cfg = load_config(f, WeatherConfig, section="weather")
     assert cfg.lst_offset_h == -5.0
-    with pytest.raises(Exception):  # noqa: B017 - pydantic's frozen error
+    with pytest.raises(ValidationError, match="frozen_instance"):
         cfg.lst_offset_h = 3  # type: ignore[misc]
     assert "lst_offset_h: -5.0" in dump_config(cfg)
 

@@ -90,10 +90,15 @@ def _format_error(model: type[BaseModel], err: dict[str, Any], source: str) -> s
         hint = f"; did you mean '{close[0]}'?" if close else ""
         return f"{source}: unknown key '{key}'{hint} (valid keys: {', '.join(valid)})"
     value = err.get("input")
-    allowed = _range_of(owner, str(loc[-1])) if loc else ""
+    allowed = _range_of(owner, str(loc[-1])) if loc and err["type"] in _RANGE_ERRORS else ""
     if allowed:
         return f"{source}: {key} = {value!r} is out of range; allowed range is {allowed}"
-    return f"{source}: {key} = {value!r}: {err['msg']}"
+    msg = str(err["msg"]).removeprefix("Value error, ")
+    return f"{source}: {key} = {value!r}: {msg}" if key else f"{source}: {msg}"
+
+
+#: pydantic error types that mean "outside the field's numeric bounds".
+_RANGE_ERRORS = frozenset({"greater_than", "greater_than_equal", "less_than", "less_than_equal"})
 
 
 def validate_config(model: type[C], data: dict[str, Any] | None, *, source: str = "<config>") -> C:

@@ -9,9 +9,22 @@ from __future__ import annotations
 
 
 class WindcamError(Exception):
-    """Base class of every deliberate windcam error."""
+    """Base class of every deliberate windcam error.
+
+    Parameters
+    ----------
+    message : str
+        What went wrong: the file, the value and what was expected.
+    settings : tuple of str
+        Names of the settings (config keys, function arguments) the message refers to, in
+        parentheses, e.g. ``"(lst_offset_h)"``; the CLI shows its own flag for each instead.
+    """
 
     exit_code: int = 1
+
+    def __init__(self, message: str = "", *, settings: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.settings = tuple(settings)
 
 
 class ConfigError(WindcamError):

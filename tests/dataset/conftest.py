@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from windcam.sim import SimConfig, run_sim
+from windcam.sim import SimConfig, read_truth, run_sim
 
 SIM = dict(preset="phase1", days=14, minutes=0.4, seed=21, width=320, height=180, occluders_per_min=4,
            defocus_per_min=4)
@@ -55,7 +55,7 @@ def filter_scores(out: Path, sim: Path, *, fps: float = 30.0) -> dict[str, tuple
                       ignore_index=True)
     truth_blur, truth_occ, pred_blur, pred_occ = [], [], [], []
     for video, group in clips.groupby("video"):
-        truth = pd.read_parquet(sim / "truth" / (video[:-4] + ".parquet")).groupby("frame").first()
+        truth = read_truth(sim / "truth" / (video[:-4] + ".csv.gz")).groupby("frame").first()
         for r in group.itertuples():
             idx = np.clip(np.round((r.start_pts_s + np.arange(20) * 0.135) * fps).astype(int), 0, len(truth) - 1)
             cover = truth["occluder_cover"].iloc[idx].to_numpy()

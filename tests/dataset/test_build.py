@@ -17,7 +17,7 @@ import pandas as pd
 import pytest
 
 from tests.dataset.conftest import filter_scores, write_config
-from windcam.clips import expected_clip_count
+from windcam.clips import ClipSpec
 from windcam.config import load_config
 from windcam.dataset import DatasetConfig, build_dataset, data_file_digests
 from windcam.errors import ConfigError, DatasetError, VideoError
@@ -58,7 +58,7 @@ def test_layout_and_counts(built, sim_run):
     for video in result.videos:
         kept = int((meta["video"] == video.name).sum())
         drops = int((dropped["video"] == video.name).sum())
-        assert kept + drops == expected_clip_count(duration) == 22
+        assert kept + drops == ClipSpec().count(duration) == 22
     assert summary.windows == 14 * 22
     assert set(dropped["reason"]) <= {"blur", "occlusion", "unlabelled"}
     assert meta["filename"].str.match(r"^clip_\d{8}_\d{6}(_\d+)?\.npy$").all()
@@ -154,7 +154,7 @@ def test_sigkill_then_resume_identical(built, tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not (target / "clips_metadata.csv").exists()
-    with pytest.raises(DatasetError, match="--resume"):
+    with pytest.raises(DatasetError, match=r"resuming \(resume\)"):
         build(cfg_path, target)
     build(cfg_path, target, resume=True)
     assert data_file_digests(target) == data_file_digests(out)
@@ -173,26 +173,36 @@ def test_finished_dir_with_other_config_refused(built, sim_run, tmp_path):
 def test_config_errors_before_any_work(sim_run, tmp_path):
     _, sim = sim_run
     bad = sim / "bad.yaml"
-    bad.write_text("videos: [videos/*.mp4]\nstation: [station/*.csv]\nclip_len: 3\n")
-    with pytest.raises(ConfigError, match="did you mean 'clip_s'"):
+    bad.write_text("videos: [videos/*.mp4]\nstation: [station/*.csv]\nclip:\n  clip_len: 3\n")
+    with pytest.raises(ConfigError, match=r"clip\.clip_len'; did you mean 'clip_s'"):
         load_config(bad, DatasetConfig)
     bad.write_text("videos: [videos/*.mp4]\nstation: [station/*.csv]\noccluson_frac: 0.4\n")
     with pytest.raises(ConfigError, match="occlusion_frac"):
         load_config(bad, DatasetConfig)
-    bad.write_text("videos: [videos/*.mp4]\nstation: [station/*.csv]\nframes: 1\n")
-    with pytest.raises(ConfigError, match=r"frames = 1.*\[2, 256\]"):
+    bad.write_text("videos: [videos/*.mp4]\nstation: [station/*.csv]\nclip:\n  n_frames: 1\n")
+    with pytest.raises(ConfigError, match=r"clip\.n_frames = 1.*\[2, 256\]"):
+        load_config(bad, DatasetConfig)
+    bad.write_text("videos: [videos/*.mp4]\nstation: [station/*.csv]\nseed: 42\n")  # the build has no randomness
+    with pytest.raises(ConfigError, match="unknown key 'seed'"):
         load_config(bad, DatasetConfig)
 
 
 def test_phase2_disjoint_segments(sim_run, tmp_path):
     _, sim = sim_run
     out = tmp_path / "p2"
-    build(write_config(sim, stride_s=2.7, blur_threshold=0, occlusion_frac=1.0), out)
+    build(write_config(sim, clip={"stride_s": 2.7}, blur_threshold=0, occlusion_frac=1.0), out)
     meta, dropped = all_clips(out)
     assert dropped.empty
     for _, g in meta.groupby("video"):
         assert np.allclose(np.diff(g["start_pts_s"]), 2.7)
-        assert len(g) == expected_clip_count(24.0, stride_s=2.7) == 8
+        assert len(g) == ClipSpec(stride_s=2.7).count(24.0) == 8
+
+
+def test_flat_clip_keys_of_the_first_release_still_read():
+    cfg = DatasetConfig.model_validate({"videos": ["v"], "station": ["s"], "stride_s": 2.7, "frames": 10})
+    assert cfg.clip == ClipSpec(stride_s=2.7, n_frames=10)
+    with pytest.raises(ValueError, match="given twice"):
+        DatasetConfig.model_validate({"videos": ["v"], "station": ["s"], "stride_s": 2.7, "clip": {"stride_s": 1}})
 
 
 def make_plain_station(path, start, hours=3):
@@ -201,8 +211,8 @@ def make_plain_station(path, start, hours=3):
         path, index=False)
 
 
-def test_real_footage(eccc_dir, tmp_path):
-    src = eccc_dir.parent / "video" / "tree_window.mp4"
+def test_real_footage(tree_video, tmp_path):
+    src = tree_video
     folder = tmp_path / "real"
     folder.mkdir()
     shutil.copy(src, folder / "tree_window.mp4")
@@ -214,7 +224,7 @@ def test_real_footage(eccc_dir, tmp_path):
     summary = build(cfg, folder / "ds")
     meta, dropped = all_clips(folder / "ds")
     assert summary.errors == []
-    assert len(meta) + len(dropped) == expected_clip_count(68 / 15) == 2
+    assert len(meta) + len(dropped) == ClipSpec().count(68 / 15) == 2
     assert len(meta) == 2  # sharp, unoccluded
     arr = np.load(folder / "ds" / meta["split"][0] / meta["filename"][0])
     assert arr.shape == (20, 224, 224)
@@ -222,7 +232,7 @@ def test_real_footage(eccc_dir, tmp_path):
     assert meta["filename"][0] == "clip_20240501_120000.npy"
 
 
-def test_bad_inputs_reported_and_skipped(sim_run, eccc_dir, tmp_path):
+def test_bad_inputs_reported_and_skipped(sim_run, tree_video, tmp_path):
     result, sim = sim_run
     folder = tmp_path / "bad"
     (folder / "videos").mkdir(parents=True)
@@ -232,7 +242,7 @@ def test_bad_inputs_reported_and_skipped(sim_run, eccc_dir, tmp_path):
     raw = good.read_bytes()
     (folder / "videos" / "20240115T100000Z.mp4").write_bytes(raw[: len(raw) // 2])  # truncated copy
     (folder / "videos" / "20240115T110000Z.mp4").write_bytes(os.urandom(5000))  # corrupt
-    real = (eccc_dir.parent / "video" / "tree_window.mp4").read_bytes()
+    real = tree_video.read_bytes()
     (folder / "videos" / "tree_window.mp4").write_bytes(real)  # no time in the name
     (folder / "videos" / "20300101T000000Z.mp4").write_bytes(real)  # not covered by the station
     (folder / "videos" / "20240115T120000Z.mp4").write_bytes(real[: len(real) // 2])  # truncated real MP4
@@ -270,11 +280,11 @@ def test_cli_build_and_errors(sim_run, tmp_path, capsys):
     from windcam.cli import main
 
     _, sim = sim_run
-    cfg = write_config(sim, stride_s=2.7)
+    cfg = write_config(sim, clip={"stride_s": 2.7})
     assert main(["dataset", "build", str(cfg), "--out", str(tmp_path / "cli")]) == 0
     assert "clips kept of" in capsys.readouterr().out
     bad = sim / "bad_cli.yaml"
-    bad.write_text("videos: [videos/*.mp4]\nstation: [station/*.csv]\nstrde_s: 2\n")
+    bad.write_text("videos: [videos/*.mp4]\nstation: [station/*.csv]\nclip:\n  strde_s: 2\n")
     assert main(["dataset", "build", str(bad), "--out", str(tmp_path / "never")]) == 2
     assert "did you mean 'stride_s'" in capsys.readouterr().err
     assert not (tmp_path / "never").exists()

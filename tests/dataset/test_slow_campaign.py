@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from tests.dataset.conftest import filter_scores, write_config
-from windcam.clips import expected_clip_count
+from windcam.clips import ClipSpec
 from windcam.config import load_config
 from windcam.dataset import DatasetConfig, build_dataset
 from windcam.sim import SimConfig, run_sim
@@ -23,7 +23,7 @@ def test_full_size_campaign(tmp_path):
     summary = build_dataset(load_config(cfg_path, DatasetConfig), out, base_dir=sim, cfg_text=cfg_path.read_text())
     meta = pd.read_csv(out / "clips_metadata.csv")
     dropped = pd.read_csv(out / "clips_dropped.csv")
-    assert summary.windows == 14 * expected_clip_count(180.0) == 14 * 178
+    assert summary.windows == 14 * ClipSpec().count(180.0) == 14 * 178
     assert len(meta) + len(dropped) == summary.windows
     assert meta.groupby("split")["day"].nunique().to_dict() == {"train": 9, "val": 2, "test": 3}
     for name, (n_truth, flagged, precision, recall) in filter_scores(out, sim).items():

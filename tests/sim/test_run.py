@@ -11,8 +11,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from windcam.sim import SimConfig, run_sim
-from windcam.sim.run import campaign, station_record
+from windcam.clips import ClipSpec
+from windcam.sim import SimConfig, read_truth, run_sim
+from windcam.sim.run import campaign, station_record, window_truth
 from windcam.weather import read_station_files
 
 CFG = dict(preset="phase1", days=3, minutes=0.2, seed=11, width=192, height=108, occluders_per_min=4,
@@ -34,7 +35,7 @@ def test_layout_and_names(run):
     result, out = run
     names = sorted(p.name for p in (out / "a" / "videos").iterdir())
     assert len(names) == 3 and all(n.endswith("Z.mp4") and n[8] == "T" and len(n) == 20 for n in names)
-    assert sorted(p.stem for p in (out / "a" / "truth").iterdir()) == [n[:-4] for n in names]
+    assert sorted(p.stem for p in (out / "a" / "truth").iterdir()) == [n[:-4] + ".csv" for n in names]
     with av.open(str(result.videos[0])) as c:
         s = c.streams.video[0]
         assert s.codec_context.name == "h264" and s.format.name == "yuv420p"
@@ -49,7 +50,7 @@ def test_layout_and_names(run):
 
 def test_truth_columns(run):
     result, _ = run
-    t = pd.read_parquet(result.truth[0])
+    t = read_truth(result.truth[0])
     for col in ("time_utc", "frame", "tree_id", "wind_kmh", "x1", "y1", "x2", "y2", "tip_dx_px",
                 "occluded", "defocus"):
         assert col in t.columns
@@ -75,31 +76,67 @@ def test_station_files_parse_and_equal_rounded_means(run):
     assert ten.cadence == pd.Timedelta(minutes=10) and len(ten) == 3 * 144
 
 
-def test_floor_recomputed_from_truth_and_station_files(run):
+def test_window_truth_on_a_known_truth_table():
+    """300 frames at 30 fps; tree 0 blows at frame-index km/h, tree 1 ten more, tree 2 is
+    mostly out of view (ignored); window k spans frames [30k, 30k + 81)."""
+    frames = np.arange(300)
+    rows = [pd.DataFrame({"frame": frames, "tree_id": 0, "wind_kmh": frames.astype(float), "visible_frac": 1.0}),
+            pd.DataFrame({"frame": frames, "tree_id": 1, "wind_kmh": frames + 10.0, "visible_frac": 0.6}),
+            pd.DataFrame({"frame": frames, "tree_id": 2, "wind_kmh": 1000.0, "visible_frac": 0.3})]
+    truth = pd.concat(rows).sort_values(["frame", "tree_id"])
+    w = window_truth(truth, 30.0, 300)
+    assert len(w) == 8  # floor((10 - 2.7) / 1) + 1
+    np.testing.assert_allclose(w["start_s"], np.arange(8.0))
+    np.testing.assert_allclose(w["mid_s"], np.arange(8.0) + 1.35)
+    np.testing.assert_allclose(w["true_wind_kmh"], 30 * np.arange(8) + 40 + 5)  # mean of 30k..30k+80, +5
+    disjoint = window_truth(truth, 30.0, 300, clip=ClipSpec(stride_s=2.7))
+    assert disjoint["start_s"].tolist() == pytest.approx([0.0, 2.7, 5.4])
+    gone = truth.assign(visible_frac=np.where(truth["frame"] < 100, 0.0, truth["visible_frac"]))
+    assert window_truth(gone, 30.0, 300)["true_wind_kmh"].isna().tolist() == [True] * 1 + [False] * 7
+
+
+def test_floor_against_the_station_files(run):
     result, out = run
     floor = json.loads((out / "a" / "floor.json").read_text())
+    assert floor["n_windows"] == 3 * ClipSpec().count(0.2 * 60) == 30
+    assert (floor["clip_s"], floor["stride_s"]) == (2.7, 1.0)
     hourly = read_station_files(result.station_files)
     t_hours = hourly.time_utc.as_unit("ns").asi8.astype(float)
     labels, truths = [], []
-    for tp in result.truth:
-        t = pd.read_parquet(tp)
-        t = t[t["visible_frac"] >= 0.5]
-        per_frame = t.groupby("frame")["wind_kmh"].mean()
-        start = t["time_utc"].iloc[0] - pd.to_timedelta(t["t_ns"].iloc[0], unit="ns")
-        n = int(t["frame"].max()) + 1
-        for s in np.arange(0.0, n / 30 - 2.7 + 1e-9, 1.0):
-            a, b = round(s * 30), round((s + 2.7) * 30)
-            truths.append(per_frame.loc[a: b - 1].mean())
-            mid = (start + pd.Timedelta(seconds=s + 1.35)).value
-            labels.append(np.interp(float(mid), t_hours, hourly.wind_kmh))
+    for tp, video in zip(result.truth, result.videos, strict=True):
+        start = pd.Timestamp(video.stem)
+        w = window_truth(read_truth(tp), 30.0, round(0.2 * 60 * 30))
+        labels += [np.interp(float((start + pd.Timedelta(seconds=m)).value), t_hours, hourly.wind_kmh)
+                   for m in w["mid_s"]]
+        truths += w["true_wind_kmh"].tolist()
     err = np.array(labels) - np.array(truths)
-    assert floor["n_windows"] == len(err)
+    assert floor["hourly"]["n"] == 30
     assert floor["hourly"]["mae_kmh"] == pytest.approx(np.mean(np.abs(err)), rel=1e-9)
-    assert floor["hourly"]["rmse_kmh"] == pytest.approx(np.sqrt(np.mean(err**2)), rel=1e-9)
-    slope, icpt = np.polyfit(labels, truths, 1)
-    res = slope * np.array(labels) + icpt - np.array(truths)
-    assert floor["hourly"]["fit"]["rmse_kmh"] == pytest.approx(np.sqrt(np.mean(res**2)), rel=1e-6)
-    assert floor["hourly"]["fit"]["rmse_kmh"] <= floor["hourly"]["rmse_kmh"] + 1e-12
+    assert floor["hourly"]["bias_kmh"] == pytest.approx(np.mean(err), rel=1e-9)
+    assert np.isfinite(floor["hourly"]["fit"]["slope"]) and floor["ten_minute"]["n"] == 30
+
+
+def test_yolo_export_never_uses_the_datasets_test_days(run, tmp_path):
+    """The detector's train and val frames come from the dataset build's train and val days
+    (one split function); the dataset's test days appear only in images/test."""
+    from windcam.config import validate_config
+    from windcam.dataset import DatasetConfig, build_dataset
+
+    _, out = run
+    cfg = validate_config(DatasetConfig, {"videos": ["videos/*.mp4"], "station": ["station/en_*.csv"],
+                                          "blur_threshold": 0})  # tiny frames: keep every clip
+    build_dataset(cfg, tmp_path / "ds", base_dir=out / "a")
+    import re
+
+    log = (tmp_path / "ds" / "build.log").read_text()
+    placed = re.findall(r"^  (\d{8})T\d{6}Z\.mp4: start .*? -> (train|val|test),", log, flags=re.M)
+    assert len(placed) == 3
+    days_of = {s: {d for d, sp in placed if sp == s} for s in ("train", "val", "test")}
+    yolo_days = {s: {p.name[:8] for p in (out / "yolo" / "images" / s).glob("*.jpg")} for s in ("train", "val", "test")}
+    assert days_of["test"] and yolo_days["test"] == days_of["test"]
+    assert not (yolo_days["train"] | yolo_days["val"]) & days_of["test"]
+    assert yolo_days["train"] == days_of["train"] and yolo_days["val"] == days_of["val"]
+    assert "path:" not in (out / "yolo" / "data.yaml").read_text()  # relative: the folder can move
 
 
 def test_deterministic(run, tmp_path):
@@ -142,7 +179,7 @@ def test_vehicle_turns_and_missing_hours(tmp_path):
     cfg = SimConfig(preset="vehicle-turns", days=1, minutes=0.1, seed=4, width=192, height=108,
                     station={"missing_hours_frac": 0.2}, start_date="2024-03-01", end_date="2024-03-10")
     result = run_sim(cfg, tmp_path / "turns")
-    truth = pd.read_parquet(result.truth[0])
+    truth = read_truth(result.truth[0])
     assert truth["tree_id"].nunique() >= 3
     # turning changes each tree's distance, so its image size changes along the track
     heights = truth.groupby("tree_id").apply(lambda g: (g["y2"] - g["y1"]).max() / (g["y2"] - g["y1"]).min())
@@ -167,3 +204,24 @@ def test_sim_cli_config_and_flags(tmp_path, capsys):
     cfg.write_text("preset: phase1\nminuts: 1\n")
     assert main(["sim", "--config", str(cfg), "--out", str(tmp_path / "x")]) == 2
     assert "did you mean 'minutes'" in capsys.readouterr().err
+
+
+def test_output_folder_same_run_redone_other_run_refused_unless_overwrite(tmp_path):
+    from windcam.errors import ConfigError
+
+    small = dict(preset="phase1", days=1, minutes=0.02, width=96, height=64)
+    run_sim(SimConfig(**small, seed=1), tmp_path / "o")
+    first = sorted(p.name for p in (tmp_path / "o" / "videos").iterdir())
+    run_sim(SimConfig(**small, seed=1), tmp_path / "o")  # the same run: redone in place
+    with pytest.raises(ConfigError, match=r"holds the output of another simulation.*\(overwrite\)"):
+        run_sim(SimConfig(**small, seed=2), tmp_path / "o")
+    run_sim(SimConfig(**small, seed=2), tmp_path / "o", overwrite=True)
+    second = sorted(p.name for p in (tmp_path / "o" / "videos").iterdir())
+    assert len(first) == len(second) == 1 and first != second  # replaced, not mixed
+    scene = json.loads((tmp_path / "o" / "scene.json").read_text())
+    assert scene["seed"] == 2 and len(scene["sessions"]) == 1
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("keep")
+    with pytest.raises(ConfigError, match="not empty and not a windcam sim output"):
+        run_sim(SimConfig(**small, seed=1), tmp_path / "mine", overwrite=True)
+    assert (tmp_path / "mine" / "notes.txt").read_text() == "keep"

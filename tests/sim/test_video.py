@@ -3,34 +3,32 @@
 from __future__ import annotations
 
 import av
-import cv2
 import numpy as np
-import pandas as pd
 from scipy.stats import spearmanr
 
-from windcam.sim import SimConfig, run_sim
+from windcam.clips import ClipSpec
+from windcam.features import FlowParams, flow_magnitude
+from windcam.sim import SimConfig, read_truth, run_sim
 
 FPS = 30
 
 
 def flow_vs_wind(result) -> tuple[np.ndarray, np.ndarray]:
-    """Per 2.7 s window (1 s stride): mean Farnebäck magnitude in the crown box over the 19
-    pairs of 20 sampled frames, and the window's true mean local wind."""
+    """Per window of the default ClipSpec (2.7 s, 1 s stride, 20 sampled frames): the mean of
+    the flow channel (windcam.features.flow, in px, no cap) in the crown box at its native
+    size, and the window's true mean local wind."""
+    spec = ClipSpec()
+    raw = FlowParams(cap_px=100.0)
     flows, winds = [], []
     for video, truth_path in zip(result.videos, result.truth, strict=True):
-        truth = pd.read_parquet(truth_path)
+        truth = read_truth(truth_path)
         with av.open(str(video)) as c:
-            frames = [f.to_ndarray(format="gray") for f in c.decode(video=0)]
-        for start in np.arange(0, len(frames) / FPS - 2.7 + 1e-9, 1.0):
-            idx = np.round(np.linspace(start * FPS, (start + 2.7) * FPS - 1, 20)).astype(int)
+            frames = np.stack([f.to_ndarray(format="gray") for f in c.decode(video=0)])
+        for start in spec.window_starts(len(frames) / FPS):
+            idx = np.minimum(np.round(spec.sample_instants(start) * FPS).astype(int), len(frames) - 1)
             rows = truth[truth["frame"].isin(idx)]
             x1, y1, x2, y2 = rows[["x1", "y1", "x2", "y2"]].median().round().astype(int)
-            mags = []
-            for a, b in zip(idx[:-1], idx[1:], strict=True):
-                fl = cv2.calcOpticalFlowFarneback(frames[a][y1:y2, x1:x2], frames[b][y1:y2, x1:x2], None,
-                                                  0.5, 3, 15, 3, 5, 1.2, 0)
-                mags.append(float(np.hypot(fl[..., 0], fl[..., 1]).mean()))
-            flows.append(np.mean(mags))
+            flows.append(float(flow_magnitude(frames[idx, y1:y2, x1:x2], raw).mean()) * raw.cap_px)
             winds.append(truth[(truth["frame"] >= idx[0]) & (truth["frame"] <= idx[-1])]["wind_kmh"].mean())
     return np.array(flows), np.array(winds)
 

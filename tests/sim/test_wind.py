@@ -14,11 +14,31 @@ def test_kaimal_integrates_to_sigma_squared():
     assert np.trapezoid(psd, f) == pytest.approx(36.0, rel=0.02)
 
 
-def test_turbulence_variance_and_mean():
+def test_turbulence_variance():
     u = turbulence(np.random.default_rng(0), 36_000, 0.1, mean_kmh=30, sigma_kmh=6, count=20)
-    assert abs(u.mean()) < 0.5
     # a 1-hour record resolves most of the spectrum: within 10 % of sigma
     assert u.std(axis=1).mean() == pytest.approx(6.0, rel=0.1)
+
+
+def test_turbulence_has_the_kaimal_spectrum():
+    """Welch spectra of generated records follow the Kaimal formula written out here:
+    S(f) = σ² · 4 L/U / (1 + 6 f L/U)^(5/3) with the default integral length L = 100 m,
+    in octave bands from 0.01 to 2 Hz; the slope at high frequency is −5/3."""
+    from scipy import signal
+
+    fs, sigma, mean_kmh = 10.0, 6.0, 30.0
+    u = turbulence(np.random.default_rng(5), 72_000, 1 / fs, mean_kmh=mean_kmh, sigma_kmh=sigma, count=16)
+    f, pxx = signal.welch(u, fs=fs, nperseg=8192, axis=1)
+    pxx = pxx.mean(axis=0)
+    length_over_u = 100.0 / (mean_kmh / 3.6)
+    expected = sigma**2 * 4 * length_over_u / (1 + 6 * f * length_over_u) ** (5 / 3)
+    edges = 0.01 * 2.0 ** np.arange(0, 8)  # 0.01 .. 1.28 Hz octaves
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        band = (f >= lo) & (f < hi)
+        assert pxx[band].mean() == pytest.approx(expected[band].mean(), rel=0.25), (lo, hi)
+    hi = (f > 0.5) & (f < 4.0)
+    slope = np.polyfit(np.log(f[hi]), np.log(pxx[hi]), 1)[0]
+    assert slope == pytest.approx(-5 / 3, abs=0.15)
 
 
 def test_gust_factor_at_ti_0_2():

@@ -1,4 +1,4 @@
-"""Every real ECCC file in ../shared/data/eccc, against values counted from the file by hand.
+"""Every real ECCC file in tests/data/eccc, against values counted from the file by hand.
 
 The expected numbers were counted with Python's csv module reading the raw files
 (rows, blank/``M`` wind values, zero speeds, mean and max of the valid speeds), and the
@@ -70,7 +70,7 @@ def test_station_metadata_v1_and_v4(eccc_dir):
 
 
 def test_subset_without_coordinates_needs_offset(eccc_dir):
-    with pytest.raises(StationDataError, match="--lst-offset"):
+    with pytest.raises(StationDataError, match=r"\(lst_offset_h\)"):
         read_station_file(eccc_dir / "test_climate_data.csv")
 
 

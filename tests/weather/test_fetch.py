@@ -8,7 +8,7 @@ import urllib.parse
 import pytest
 
 from tests.conftest import Reply
-from windcam.errors import FetchError
+from windcam.errors import ConfigError, FetchError
 from windcam.weather import read_station_files
 from windcam.weather.config import FetchConfig
 from windcam.weather.fetch import bulk_hourly_url, fetch_bulk_hourly, fetch_geomet_hourly, months_between
@@ -49,8 +49,10 @@ def test_url_forms():
     assert q["timeframe"] == ["1"] and q["format"] == ["csv"]
     u2 = bulk_hourly_url("https://x.test/", year=2010, month=12, station_id=4337)
     assert "stationID=4337" in u2 and u2.startswith("https://x.test/climate_data/bulk_data_e.html?")
-    with pytest.raises(FetchError):
+    with pytest.raises(ConfigError, match=r"\(climate_id\) or a station id \(station_id\)"):
         bulk_hourly_url("https://x.test", year=2024, month=5)
+    with pytest.raises(ConfigError, match=r"ends \(end\) on 2024-01-01, before it starts \(start\)"):
+        months_between(dt.date(2024, 2, 1), dt.date(2024, 1, 1))
     assert months_between(dt.date(2024, 11, 5), dt.date(2025, 2, 1)) == [(2024, 11), (2024, 12), (2025, 1), (2025, 2)]
 
 
@@ -168,3 +170,23 @@ def test_geomet_pages(http_server, tmp_path):
     assert s.data["dir_deg"].iloc[1] == 270.0
     offsets = [urllib.parse.parse_qs(r.split("?", 1)[1])["offset"][0] for r in http_server.requests]
     assert offsets == ["0", "3"]
+    # a second fetch of the same period is served from the cache: no request at all
+    again = fetch_geomet_hourly(tmp_path, climate_id="6106001", start=dt.date(2024, 5, 1),
+                                end=dt.date(2024, 5, 1), config=cfg(http_server, page_size=3))
+    assert again == paths and len(http_server.requests) == 2
+
+
+def test_429_is_retried_then_succeeds(http_server, eccc_dir, tmp_path):
+    jan = (eccc_dir / JAN).read_bytes()
+    http_server.script(BULK, Reply(status=429, body=b"slow down", headers={"Retry-After": "0"}), Reply(body=jan))
+    paths = fetch_bulk_hourly(tmp_path, climate_id="1096453", start=dt.date(2022, 1, 1), end=dt.date(2022, 1, 2),
+                              config=cfg(http_server))
+    assert http_server.hits(BULK) == 2 and paths[0].read_bytes() == jan
+
+
+def test_no_temporary_file_is_left(http_server, eccc_dir, tmp_path):
+    http_server.script(BULK, Reply(status=500, body=b"down"))
+    with pytest.raises(FetchError, match="failed after 2 attempt"):
+        fetch_bulk_hourly(tmp_path, climate_id="1096453", start=dt.date(2022, 1, 1), end=dt.date(2022, 1, 2),
+                          config=cfg(http_server, retries=1))
+    assert list(tmp_path.iterdir()) == []

@@ -9,7 +9,7 @@ import pandas as pd
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from tests.conftest import ECCC
+from tests.conftest import ECCC, fixture_path
 from windcam.errors import StationDataError
 from windcam.weather.eccc import parse_bulk_hourly_text
 from windcam.weather.geomet import parse_geojson, parse_geomet_csv, parse_swob_xml
@@ -17,7 +17,16 @@ from windcam.weather.plain import parse_plain_csv, write_plain_csv
 from windcam.weather.readers import parse_station_bytes, read_station_file
 from windcam.weather.series import StationInfo, WindSeries
 
-REAL = sorted(p for p in ECCC.glob("*") if p.suffix in (".csv", ".xml", ".geojson")) if ECCC.is_dir() else []
+REAL = sorted(p for p in ECCC.glob("*") if p.suffix in (".csv", ".xml", ".geojson"))
+DAILY = {"en_climate_daily_BC_1096453_2022_P1D.csv", "en_climate_daily_ON_6106001_2019_P1D.csv"}
+NEEDS_OFFSET = {"test_climate_data.csv": -5.0}
+
+
+def test_every_real_fixture_is_there():
+    fixture_path(ECCC)
+    assert len(REAL) == 15 and {p.name for p in REAL} >= DAILY
+
+
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -95,10 +104,8 @@ def mutate(raw: bytes, ops) -> bytes:
 
 
 @SETTINGS
-@given(st.sampled_from(REAL or [None]), mutations)
+@given(st.sampled_from(REAL), mutations)
 def test_mutated_real_files(path, ops):
-    if path is None:
-        return
     raw = mutate(path.read_bytes()[:20000], ops)
     only_station_errors(parse_station_bytes, raw, source=path.name)
     only_station_errors(parse_station_bytes, raw, source=path.name, lst_offset_h=-5)
@@ -142,12 +149,15 @@ def test_plain_round_trip_lossless(tmp_path_factory, s):
 
 
 def test_real_files_round_trip(tmp_path):
+    done = []
     for path in REAL:
-        try:
-            s = read_station_file(path, lst_offset_h=-5 if path.name == "test_climate_data.csv" else None)
-        except StationDataError:
-            continue  # daily files
+        if path.name in DAILY:
+            continue  # rejected on purpose: test_eccc_real.py checks the message
+        s = read_station_file(path, lst_offset_h=NEEDS_OFFSET.get(path.name))
+        assert len(s) > 0, path.name
         out = write_plain_csv(s, tmp_path / f"{path.stem}.csv")
         assert_same_data(s, read_station_file(out))
         first = out.read_text().splitlines()[1]
         assert first.split(",")[0].endswith("Z")
+        done.append(path.name)
+    assert len(done) == len(REAL) - len(DAILY) == 13

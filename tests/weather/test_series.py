@@ -78,7 +78,11 @@ def test_interpolation_vectorised_large():
 
 def test_summary(series):
     info = series.summary()
-    assert info["rows"] == 5 and info["missing"] == 1 and info["mean_wind_kmh"] == 35.0
+    # 7 hours expected 00:00..06:00: one NaN row and two absent rows (04:00, 05:00) are missing
+    assert info["rows"] == 5 and info["expected_rows"] == 7 and info["missing"] == 3
+    assert info["mean_wind_kmh"] == 35.0
+    assert info["gaps"] == 1 and info["gap_list"] == [["2024-05-01T03:00:00Z", "2024-05-01T06:00:00Z"]]
+    assert info["longest_gap_s"] == 3 * 3600 and series.summary(max_gap="3h")["gaps"] == 0
     assert info["first_utc"] == "2024-05-01T00:00:00Z" and info["max_wind_kmh"] == 70.0
 
 

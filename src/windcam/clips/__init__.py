@@ -1,14 +1,9 @@
-"""Clips: windows over a video, the frames they sample, their labels."""
+"""Clips: the :class:`ClipSpec` every stage samples through, streaming assembly, labels, splits."""
 
-from windcam.clips.windows import (
-                                   BINS_KMH,
-                                   ClipAssembler,
-                                   ClipWindow,
-                                   class_ids,
-                                   clip_windows,
-                                   expected_clip_count,
-                                   sample_instants,
-)
+from windcam.clips.labels import BINS_KMH, bin_names, class_ids
+from windcam.clips.spec import ClipSpec
+from windcam.clips.splits import SPLITS, split_days
+from windcam.clips.windows import ClipAssembler, ClipWindow
 
-__all__ = ["BINS_KMH", "ClipAssembler", "ClipWindow", "class_ids", "clip_windows", "expected_clip_count",
-           "sample_instants"]
+__all__ = ["BINS_KMH", "SPLITS", "ClipAssembler", "ClipSpec", "ClipWindow", "bin_names", "class_ids",
+           "split_days"]

@@ -1,69 +1,63 @@
-"""Clip windows and frame sampling (SPEC §2, seed §4.2.2).
+"""Streaming clip assembly: overlapping clips from frames decoded once, in presentation order.
 
-A clip starts every ``stride_s`` from the first frame and lasts ``clip_s``; it samples the
-frames nearest (in presentation time) to ``n`` equally spaced instants
-``start + k·clip_s/n``, k = 0..n−1. Its label time is ``t_mid = start + clip_s/2``.
-A clip exists only if it ends within the video (``start + clip_s ≤ duration``).
+Timing rules live in :class:`~windcam.clips.spec.ClipSpec`; this module only hands each
+window the frames nearest to its sampling instants.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Iterator
+from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["BINS_KMH", "ClipWindow", "ClipAssembler", "clip_windows", "sample_instants", "class_ids",
-           "expected_clip_count"]
+from windcam.clips.spec import ClipSpec
 
-#: Upper edges of the classification bins (Table 4.1): 0–5, 5–10, …, 30–35, ≥ 35 km/h.
-BINS_KMH = (5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0)
+__all__ = ["ClipAssembler", "ClipWindow"]
 
-
-def sample_instants(start_s: float, *, clip_s: float = 2.7, n: int = 20) -> np.ndarray:
-    """The ``n`` equally spaced sampling instants of a clip, seconds, shape (n,)."""
-    return start_s + np.arange(n) * (clip_s / n)
+_EPS = 1e-12
+#: Frame intervals kept for the duration estimate (a bounded, recent window).
+_INTERVALS_KEPT = 512
 
 
-def expected_clip_count(duration_s: float, *, clip_s: float = 2.7, stride_s: float = 1.0) -> int:
-    """floor((duration − clip)/stride) + 1 clips fit (0 if the video is shorter than a clip)."""
-    if duration_s + 1e-9 < clip_s:
-        return 0
-    return math.floor((duration_s - clip_s) / stride_s + 1e-9) + 1
-
-
-def clip_windows(duration_s: float, *, clip_s: float = 2.7, stride_s: float = 1.0,
-                 first_pts_s: float = 0.0) -> np.ndarray:
-    """Clip start times (stream clock, s) of all clips that fit in ``duration_s``."""
-    return first_pts_s + np.arange(expected_clip_count(duration_s, clip_s=clip_s, stride_s=stride_s)) * stride_s
-
-
-def class_ids(wind_kmh: np.ndarray, bins: tuple[float, ...] = BINS_KMH) -> np.ndarray:
-    """Bin index of each speed (0 for [0, 5), …, 7 for ≥ 35 with the default bins); −1 for NaN."""
-    w = np.asarray(wind_kmh, float)
-    out = np.digitize(w, np.asarray(bins), right=False)
-    return np.where(np.isnan(w), -1, out)
-
-
-@dataclass
+@dataclass(eq=False)
 class ClipWindow:
-    """A clip being assembled: its timing, chosen frames and their images."""
+    """A clip being assembled: its timing, chosen frames and their images.
+
+    Attributes
+    ----------
+    index : int
+        Position of the clip in the video (0 for the first window).
+    start_s : float
+        Start on the stream clock, s.
+    instants_s : ndarray, shape (n,)
+        Sampling instants, s.
+    frame_index, frame_pts_s : ndarray, shape (n,)
+        Decoded-frame number and timestamp chosen for each instant (−1 / NaN while open).
+    images : list of ndarray or None
+        The processed image of each chosen frame.
+    pending : int
+        Instants still without a frame.
+    next_slot : int
+        The next instant to fill (instants fill in order).
+    """
 
     index: int
     start_s: float
     instants_s: np.ndarray
-    frame_index: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    frame_pts_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    images: list[np.ndarray | None] = field(default_factory=list)
+    frame_index: np.ndarray = field(init=False)
+    frame_pts_s: np.ndarray = field(init=False)
+    images: list[np.ndarray | None] = field(init=False)
+    pending: int = field(init=False)
+    next_slot: int = field(init=False, default=0)
 
     def __post_init__(self) -> None:
         n = self.instants_s.size
         self.frame_index = np.full(n, -1, np.int64)
         self.frame_pts_s = np.full(n, np.nan)
         self.images = [None] * n
-        self.pending = n  # slots still without a frame
-        self.next_slot = 0  # instants are increasing: slots fill in order
+        self.pending = n
 
     @property
     def complete(self) -> bool:
@@ -74,25 +68,28 @@ class ClipWindow:
         return np.stack(self.images)  # type: ignore[arg-type]
 
 
+_Frame = tuple[int, float, Callable[[], np.ndarray]]
+
+
 class ClipAssembler:
-    """Streaming assembly of overlapping clips from frames seen once, in presentation order.
+    """Streaming assembly of the clips of a :class:`ClipSpec` from frames seen once.
 
     Feed every decoded frame's timestamp with :meth:`push` (with a function that returns
     its processed image, called only if some clip samples that frame, and at most once);
-    completed clips come out in order. Memory holds only the previous frame and the clips
-    still open, never the video.
+    completed clips come back in order. Memory holds only the previous frame, the clips
+    still open and a bounded window of recent frame intervals, never the video.
     """
 
-    def __init__(self, *, clip_s: float = 2.7, stride_s: float = 1.0, n: int = 20) -> None:
-        self.clip_s, self.stride_s, self.n = clip_s, stride_s, n
+    def __init__(self, spec: ClipSpec | None = None) -> None:
+        self.spec = spec or ClipSpec()
         self.first_pts: float | None = None
-        self.next_clip = 0
-        self.open: list[ClipWindow] = []
-        self.prev: tuple[int, float, Callable[[], np.ndarray]] | None = None
-        self._cache: dict[int, np.ndarray] = {}
-        self.frames_seen = 0
         self.last_pts: float | None = None
-        self._dts: list[float] = []
+        self.next_clip = 0
+        self.frames_seen = 0
+        self.open: list[ClipWindow] = []
+        self.prev: _Frame | None = None
+        self._cache: dict[int, np.ndarray] = {}
+        self._intervals: deque[float] = deque(maxlen=_INTERVALS_KEPT)
 
     def _image(self, index: int, get: Callable[[], np.ndarray]) -> np.ndarray:
         img = self._cache.get(index)
@@ -101,62 +98,75 @@ class ClipAssembler:
             self._cache[index] = img
         return img
 
-    def _assign(self, clip: ClipWindow, j: int, index: int, pts: float, get: Callable[[], np.ndarray]) -> None:
+    def _assign(self, clip: ClipWindow, j: int, frame: _Frame) -> None:
+        index, pts, get = frame
         clip.frame_index[j] = index
         clip.frame_pts_s[j] = pts
         clip.images[j] = self._image(index, get)
         clip.pending -= 1
         clip.next_slot = j + 1
 
-    def push(self, pts_s: float, get_image: Callable[[], np.ndarray]) -> Iterator[ClipWindow]:
-        """Add the next frame; yield the clips it completes."""
-        index = self.frames_seen
+    def _open_started(self, pts_s: float) -> None:
+        """Open every clip that starts by ``pts_s``."""
+        assert self.first_pts is not None
+        while self.first_pts + self.next_clip * self.spec.stride_s <= pts_s + _EPS:
+            start = self.first_pts + self.next_clip * self.spec.stride_s
+            self.open.append(ClipWindow(self.next_clip, start, self.spec.sample_instants(start)))
+            self.next_clip += 1
+
+    def _fill(self, clip: ClipWindow, current: _Frame) -> None:
+        """Give ``clip`` the nearest frame for every instant up to the current timestamp."""
+        pts_s = current[1]
+        inst = clip.instants_s
+        j = clip.next_slot
+        while j < inst.size and inst[j] <= pts_s + _EPS:
+            t = float(inst[j])
+            if self.prev is not None and (t - self.prev[1]) <= (pts_s - t):
+                self._assign(clip, j, self.prev)  # the previous frame is nearer (ties: earlier)
+            else:
+                self._assign(clip, j, current)
+            j += 1
+
+    def push(self, pts_s: float, get_image: Callable[[], np.ndarray]) -> list[ClipWindow]:
+        """Add the next frame; return the clips it completes (often none), in order."""
+        current = (self.frames_seen, pts_s, get_image)
         self.frames_seen += 1
         if self.first_pts is None:
             self.first_pts = pts_s
         if self.last_pts is not None:
-            self._dts.append(pts_s - self.last_pts)
+            self._intervals.append(pts_s - self.last_pts)
         self.last_pts = pts_s
-        # open every clip that starts by now
-        while self.first_pts + self.next_clip * self.stride_s <= pts_s + 1e-12:
-            start = self.first_pts + self.next_clip * self.stride_s
-            self.open.append(ClipWindow(self.next_clip, start, sample_instants(start, clip_s=self.clip_s, n=self.n)))
-            self.next_clip += 1
+        self._open_started(pts_s)
         for clip in self.open:
-            inst = clip.instants_s
-            j = clip.next_slot
-            while j < inst.size and inst[j] <= pts_s + 1e-12:
-                t = float(inst[j])
-                if self.prev is not None and (t - self.prev[1]) <= (pts_s - t):
-                    self._assign(clip, j, *self.prev)  # the previous frame is nearer (ties: earlier)
-                else:
-                    self._assign(clip, j, index, pts_s, get_image)
-                j += 1
+            self._fill(clip, current)
         # a clip leaves once complete and the stream has reached its end, so every emitted
         # clip lies within the video however its duration is later estimated
-        ends = lambda c: c.start_s + self.clip_s <= pts_s + 1e-12  # noqa: E731
-        done = [c for c in self.open if c.complete and ends(c)]
-        self.open = [c for c in self.open if not (c.complete and ends(c))]
-        self.prev = (index, pts_s, get_image)
-        # drop cached images no open clip can still use (only the previous frame may be reused)
-        keep = {index}
-        self._cache = {k: v for k, v in self._cache.items() if k in keep}
-        yield from done
+        done = [c for c in self.open if c.complete and c.start_s + self.spec.clip_s <= pts_s + _EPS]
+        if done:
+            self.open = [c for c in self.open if c not in done]
+        self.prev = current
+        # only the current frame may be reused (as the next frame's "previous")
+        self._cache = {current[0]: self._cache[current[0]]} if current[0] in self._cache else {}
+        return done
 
     def duration_s(self) -> float:
-        """Video duration so far: last timestamp − first + one (median) frame interval."""
+        """Video duration so far: last timestamp − first + one (median recent) frame interval."""
         if self.first_pts is None or self.last_pts is None:
             return 0.0
-        frame = float(np.median(self._dts)) if self._dts else 0.0
+        frame = float(np.median(self._intervals)) if self._intervals else 0.0
         return self.last_pts - self.first_pts + frame
 
-    def finish(self) -> Iterator[ClipWindow]:
-        """At the end of the stream: complete the clips that fit in the video."""
+    def finish(self) -> list[ClipWindow]:
+        """At the end of the stream: complete and return the clips that fit in the video."""
+        out: list[ClipWindow] = []
+        if self.prev is None or self.first_pts is None:
+            return out
         dur = self.duration_s()
         for clip in self.open:
-            if clip.start_s - self.first_pts + self.clip_s > dur + 1e-9 or self.prev is None:  # type: ignore[operator]
+            if clip.start_s - self.first_pts + self.spec.clip_s > dur + 1e-9:
                 continue
             for j in range(clip.next_slot, clip.instants_s.size):
-                self._assign(clip, j, *self.prev)
-            yield clip
+                self._assign(clip, j, self.prev)
+            out.append(clip)
         self.open = []
+        return out

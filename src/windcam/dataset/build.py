@@ -13,6 +13,8 @@ result is byte-identical to an uninterrupted build.
 from __future__ import annotations
 
 import collections
+import contextlib
+import dataclasses
 import glob
 import hashlib
 import json
@@ -21,7 +23,7 @@ import math
 import os
 import shutil
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,29 +34,30 @@ import pandas as pd
 import yaml
 
 from windcam import __version__
-from windcam.clips.windows import ClipAssembler, ClipWindow, class_ids, expected_clip_count
+from windcam._io import atomic_path, write_bytes_atomic, write_json_atomic, write_text_atomic
+from windcam.clips import SPLITS, ClipAssembler, ClipWindow, bin_names, class_ids, split_days
 from windcam.dataset.config import DatasetConfig
-from windcam.errors import DatasetError, VideoError
+from windcam.errors import ConfigError, DatasetError, VideoError
 from windcam.features.quality import blur_variance, occlusion_fraction
 from windcam.features.transform import crop_box, preprocess
-from windcam.video.names import start_time_for
-from windcam.video.reader import iter_frames, luma, probe
+from windcam.progress import Progress, ProgressUpdate
+from windcam.timeutil import iso_utc
+from windcam.video.names import start_time_for, unmatched_keys
+from windcam.video.reader import VideoInfo, iter_frames, luma, probe
 from windcam.weather.readers import read_station_files
 from windcam.weather.series import WindSeries
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["DATA_FILES", "BuildSummary", "VideoJob", "build_dataset", "data_file_digests", "process_video",
-           "split_days"]
+__all__ = ["DATA_FILES", "BuildSummary", "VideoJob", "build_dataset", "data_file_digests", "process_video"]
 
-SPLITS = ("train", "val", "test")
 DROP_REASONS = ("unlabelled", "blur", "occlusion")
 #: Files whose bytes are deterministic (the build log and timings are not).
 DATA_FILES = ("clips_metadata.csv", "clips_dropped.csv", "stats.json", "build.json", "cfg.yaml")
 METADATA_COLUMNS = ["filename", "split", "t_mid_utc", "wind_kmh", "class_id", "video", "start_pts_s",
                     "start_frame", "blur_var", "occlusion_frac", "day", "t_start_utc"]
-
-Progress = Callable[[str, dict[str, object]], None]
+DROPPED_COLUMNS = ["video", "t_start_utc", "t_mid_utc", "start_pts_s", "start_frame", "reason", "wind_kmh",
+                   "blur_var", "occlusion_frac"]
 
 
 @dataclass(frozen=True)
@@ -65,62 +68,110 @@ class VideoJob:
     key: str  # unique folder name under .work
     start_utc_ns: int
     day: str
-    split: str
+    split: str = ""  # assigned after processing, among the videos that gave at least one window
 
 
-def _iso(ns: int) -> str:
-    return pd.Timestamp(ns, tz="UTC").isoformat().replace("+00:00", "Z")
+# ---------------------------------------------------------------------------- one video
+def _new_result(job: VideoJob) -> dict[str, object]:
+    return {"video": job.path, "key": job.key, "start_utc": iso_utc(job.start_utc_ns), "day": job.day,
+            "rows": [], "dropped": [], "drops": dict.fromkeys(DROP_REASONS, 0), "frames": 0,
+            "duration_s": 0.0, "windows": 0, "error": None, "hist": [0] * 256}
 
 
-def _atomic_bytes(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
+def _check_video(job: VideoJob, cfg: DatasetConfig, series: WindSeries) -> tuple[VideoInfo, tuple[int, ...]]:
+    """The video's facts and crop box, after the checks that need no decoding."""
+    info = probe(job.path)
+    clip_s = cfg.clip.clip_s
+    if math.isfinite(info.duration_s) and info.duration_s + 1e-6 < clip_s:
+        raise VideoError(f"{job.path}: {info.duration_s:.2f} s long, shorter than one {clip_s} s clip")
+    valid = series.time_utc[~np.isnan(series.wind_kmh)]
+    dur_ns = int((info.duration_s if math.isfinite(info.duration_s) else 0.0) * 1e9)
+    if len(valid) == 0 or job.start_utc_ns > valid[-1].value or job.start_utc_ns + dur_ns < valid[0].value:
+        span = f"{iso_utc(valid[0])} .. {iso_utc(valid[-1])}" if len(valid) else "no valid data"
+        raise VideoError(f"{job.path}: the station series ({span}) does not cover the video "
+                         f"({iso_utc(job.start_utc_ns)} + {info.duration_s:.0f} s)")
+    try:
+        box = crop_box(info.width, info.height, crop_xyxy=cfg.clip.crop_xyxy, size=cfg.clip.crop_size)
+    except ValueError as exc:
+        raise VideoError(f"{job.path}: {exc}") from None
+    return info, box
 
 
-def _atomic_npy(path: Path, array: np.ndarray) -> None:
-    tmp = path.with_name(f".{path.stem}.tmp.npy")
-    np.save(tmp, array, allow_pickle=False)
-    os.replace(tmp, path)
+class _ClipSink:
+    """Labels, filters and writes the clips of one video as they come out of the assembler."""
+
+    def __init__(self, job: VideoJob, cfg: DatasetConfig, series: WindSeries, folder: Path,
+                 result: dict[str, object]) -> None:
+        self.job, self.cfg, self.series, self.folder = job, cfg, series, folder
+        self.rows: list[dict[str, object]] = result["rows"]  # type: ignore[assignment]
+        self.dropped: list[dict[str, object]] = result["dropped"]  # type: ignore[assignment]
+        self.drops: dict[str, int] = result["drops"]  # type: ignore[assignment]
+        self.hist = np.zeros(256, np.int64)
+        self.max_gap = pd.Timedelta(seconds=cfg.max_gap_s) if cfg.max_gap_s else None
+        self.first_pts = 0.0
+
+    def _reason(self, wind: float, blur: float, occ: float) -> str | None:
+        if not math.isfinite(wind):
+            return "unlabelled"
+        if blur < self.cfg.blur_threshold:
+            return "blur"
+        if occ > self.cfg.occlusion_frac:
+            return "occlusion"
+        return None
+
+    def __call__(self, clip: ClipWindow) -> None:
+        frames = clip.stack()
+        start_ns = self.job.start_utc_ns + int(round((clip.start_s - self.first_pts) * 1e9))
+        mid_ns = start_ns + int(round(self.cfg.clip.t_mid_offset_s * 1e9))
+        wind = float(self.series.at(np.array([mid_ns], dtype="datetime64[ns]"), max_gap=self.max_gap)[0])
+        blur = blur_variance(frames[0])
+        occ = occlusion_fraction(frames, delta=self.cfg.occlusion_delta)
+        record = {"index": int(clip.index), "t_start_ns": start_ns, "t_mid_ns": mid_ns,
+                  "wind_kmh": wind if math.isfinite(wind) else None, "start_pts_s": float(clip.start_s),
+                  "start_frame": int(clip.frame_index[0]), "blur_var": round(blur, 6),
+                  "occlusion_frac": round(occ, 6)}
+        reason = self._reason(wind, blur, occ)
+        if reason:
+            self.drops[reason] += 1
+            self.dropped.append(record | {"reason": reason})
+            return
+        with atomic_path(self.folder / f"{clip.index:06d}.npy", fsync=False) as tmp, open(tmp, "wb") as f:
+            np.save(f, frames, allow_pickle=False)
+        for frame in frames:  # exact: a frame has far fewer than 2**24 pixels (out_size <= 1024)
+            self.hist += np.rint(cv2.calcHist([frame], [0], None, [256], [0, 256]).ravel()).astype(np.int64)
+        self.rows.append(record)
 
 
-def split_days(days: list[str], split: tuple[float, float, float]) -> dict[str, str]:
-    """Assign recording days (sorted) to train/val/test in chronological order.
+def _decode_into(job: VideoJob, cfg: DatasetConfig, box: tuple[int, ...], sink: _ClipSink,
+                 asm: ClipAssembler, progress: Callable[[int], None] | None) -> None:
+    """Decode the video once and feed every frame through the assembler into ``sink``."""
 
-    ``split`` holds day counts when they add up to the number of days, else proportions
-    (largest remainders; val and test get at least one day when there are three or more).
-    """
-    days = sorted(set(days))
-    n = len(days)
-    if n == 0:
-        return {}
-    values = np.asarray(split, float)
-    if np.allclose(values, np.round(values)) and int(round(values.sum())) == n:
-        counts = np.round(values).astype(int)
-    else:
-        raw = values / values.sum() * n
-        counts = np.floor(raw).astype(int)
-        for i in np.argsort(-(raw - counts), kind="stable")[: n - counts.sum()]:
-            counts[i] += 1
-        if n >= 3:
-            for i in (1, 2):
-                if counts[i] == 0 and values[i] > 0:
-                    counts[i] = 1
-                    counts[int(np.argmax(counts))] -= 1
-    out = {}
-    k = 0
-    for name, c in zip(SPLITS, counts, strict=True):
-        for d in days[k: k + c]:
-            out[d] = name
-        k += c
-    return out
+    def getter(frame: av.VideoFrame) -> Callable[[], np.ndarray]:
+        return lambda: preprocess(luma(frame), box, cfg.clip.out_size)  # type: ignore[arg-type]
+
+    n = 0
+    for pts, frame in iter_frames(job.path, threads=cfg.decode_threads, prefetch=16):
+        if n == 0:
+            sink.first_pts = pts
+        for clip in asm.push(pts, getter(frame)):
+            sink(clip)
+        n += 1
+        if progress and n % 64 == 0:
+            progress(n)
+    for clip in asm.finish():
+        sink(clip)
+    if progress:
+        progress(n)
 
 
 def process_video(job: VideoJob, cfg: DatasetConfig, series: WindSeries, work: str,
-                  progress: Callable[[int], None] | None = None) -> dict[str, object]:
+                  progress: Callable[[int], None] | None = None, strict: bool = False) -> dict[str, object]:
     """Cut one video into clips under ``work/<job.key>/`` and return its result (JSON-able).
 
-    A finished video (its ``result.json`` exists) is not decoded again.
+    A finished video (its ``result.json`` exists) is not decoded again. A video that is
+    unreadable, too short or not covered by the station series is reported in
+    ``result["error"]`` (and not marked finished, so a resumed build tries it again), or
+    with ``strict`` raises its :class:`VideoError`; other exceptions are bugs and propagate.
     """
     folder = Path(work) / job.key
     marker = folder / "result.json"
@@ -128,88 +179,32 @@ def process_video(job: VideoJob, cfg: DatasetConfig, series: WindSeries, work: s
         return json.loads(marker.read_text(encoding="utf-8"))
     folder.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    result: dict[str, object] = {"video": job.path, "key": job.key, "start_utc": _iso(job.start_utc_ns),
-                                 "day": job.day, "split": job.split, "rows": [], "dropped": [],
-                                 "drops": dict.fromkeys(DROP_REASONS, 0), "frames": 0, "duration_s": 0.0,
-                                 "windows": 0, "error": None, "hist": [0] * 256}
-    rows: list[dict[str, object]] = result["rows"]  # type: ignore[assignment]
-    dropped: list[dict[str, object]] = result["dropped"]  # type: ignore[assignment]
-    drops: dict[str, int] = result["drops"]  # type: ignore[assignment]
-    hist = np.zeros(256, np.int64)
-    max_gap = pd.Timedelta(seconds=cfg.max_gap_s) if cfg.max_gap_s else None
+    result = _new_result(job)
+    sink = _ClipSink(job, cfg, series, folder, result)
+    asm = ClipAssembler(cfg.clip)
     try:
-        info = probe(job.path)
-        if math.isfinite(info.duration_s) and info.duration_s + 1e-6 < cfg.clip_s:
-            raise VideoError(f"{job.path}: {info.duration_s:.2f} s long, shorter than one {cfg.clip_s} s clip")
-        valid = series.time_utc[~np.isnan(series.wind_kmh)]
-        dur_ns = int((info.duration_s if math.isfinite(info.duration_s) else 0.0) * 1e9)
-        if len(valid) == 0 or job.start_utc_ns > valid[-1].value or job.start_utc_ns + dur_ns < valid[0].value:
-            span = f"{_iso(valid[0].value)} .. {_iso(valid[-1].value)}" if len(valid) else "no valid data"
-            raise VideoError(f"{job.path}: the station series ({span}) does not cover the video "
-                             f"({_iso(job.start_utc_ns)} + {info.duration_s:.0f} s)")
-        box = crop_box(info.width, info.height, crop_xyxy=cfg.crop_xyxy, size=cfg.crop_size)
-        asm = ClipAssembler(clip_s=cfg.clip_s, stride_s=cfg.stride_s, n=cfg.frames)
-        clip_ns = int(round(cfg.clip_s * 1e9))
-
-        def getter(frame: av.VideoFrame) -> Callable[[], np.ndarray]:
-            return lambda: preprocess(luma(frame), box, cfg.out_size)
-
-        def emit(clip: ClipWindow) -> None:
-            frames = clip.stack()
-            start_ns = job.start_utc_ns + int(round((clip.start_s - (asm.first_pts or 0.0)) * 1e9))
-            mid_ns = start_ns + clip_ns // 2
-            wind = float(series.at(np.array([mid_ns], dtype="datetime64[ns]"), max_gap=max_gap)[0])
-            blur = blur_variance(frames[0])
-            occ = occlusion_fraction(frames, delta=cfg.occlusion_delta)
-            reason = None
-            if not math.isfinite(wind):
-                reason = "unlabelled"
-            elif blur < cfg.blur_threshold:
-                reason = "blur"
-            elif occ > cfg.occlusion_frac:
-                reason = "occlusion"
-            record = {"index": int(clip.index), "t_start_ns": start_ns, "t_mid_ns": mid_ns,
-                      "wind_kmh": wind if math.isfinite(wind) else None,
-                      "start_pts_s": float(clip.start_s), "start_frame": int(clip.frame_index[0]),
-                      "blur_var": round(blur, 6), "occlusion_frac": round(occ, 6)}
-            if reason:
-                drops[reason] += 1
-                dropped.append(record | {"reason": reason})
-                return
-            _atomic_npy(folder / f"{clip.index:06d}.npy", frames)
-            counts = cv2.calcHist([frames.reshape(-1, frames.shape[-1])], [0], None, [256], [0, 256])
-            hist[:] += np.rint(counts.ravel()).astype(np.int64)  # exact: < 2**24 pixels per clip
-            rows.append(record)
-
-        n = 0
+        _, box = _check_video(job, cfg, series)
         try:
-            for pts, frame in iter_frames(job.path, threads=cfg.decode_threads, prefetch=16):
-                for clip in asm.push(pts, getter(frame)):
-                    emit(clip)
-                n += 1
-                if progress and n % 64 == 0:
-                    progress(n)
-            for clip in asm.finish():
-                emit(clip)
-            if progress:
-                progress(n)
+            _decode_into(job, cfg, box, sink, asm, progress)
         finally:
             result["frames"] = asm.frames_seen
             result["duration_s"] = asm.duration_s()
-        result["windows"] = expected_clip_count(asm.duration_s(), clip_s=cfg.clip_s, stride_s=cfg.stride_s)
+        result["windows"] = cfg.clip.count(asm.duration_s())
         if result["windows"] == 0:
-            raise VideoError(f"{job.path}: {asm.duration_s():.2f} s long, shorter than one {cfg.clip_s} s clip")
+            raise VideoError(f"{job.path}: {asm.duration_s():.2f} s long, shorter than one {cfg.clip.clip_s} s clip")
     except VideoError as exc:
+        if strict:
+            raise
         result["error"] = str(exc)
-        result["windows"] = len(rows) + sum(drops.values())
-    except ValueError as exc:  # e.g. a crop box outside the frame
-        result["error"] = f"{job.path}: {exc}"
-    result["hist"] = hist.tolist()
+        result["windows"] = len(sink.rows) + sum(sink.drops.values())
+    result["hist"] = sink.hist.tolist()
     result["seconds"] = time.perf_counter() - t0
-    _atomic_bytes(marker, json.dumps(result).encode())
+    if result["error"] is None:
+        write_bytes_atomic(marker, json.dumps(result).encode())
     return result
 
 
+# ---------------------------------------------------------------------------- the build
 @dataclass(frozen=True)
 class BuildSummary:
     """What a build produced."""
@@ -222,6 +217,8 @@ class BuildSummary:
     frames: int
     wall_s: float
     per_split: dict[str, int]
+    rebuilt: bool = True  # False: the folder already held this dataset
+    warnings: tuple[str, ...] = ()  # e.g. an empty val or test split
 
 
 def _resolve(patterns: Iterable[str], base: Path, what: str) -> list[Path]:
@@ -246,31 +243,282 @@ def _check_out(out: Path, digest: str, resume: bool) -> str:
     """'new', 'resume' or 'done'; refuses folders holding something else."""
     build = out / "build.json"
     work_info = out / ".work" / "build.json"
+    if out.exists() and not out.is_dir():
+        raise DatasetError(f"{out}: is a file, not a folder; choose another output folder (out)", settings=("out",))
     if (out / "clips_metadata.csv").is_file():
         old = json.loads(build.read_text()).get("config_sha256") if build.is_file() else None
         if old != digest:
             raise DatasetError(f"{out}: holds a finished dataset built from a different config or inputs; "
-                               "choose another --out or delete it")
+                               "choose another output folder (out) or delete it", settings=("out",))
         return "done"
     if work_info.is_file():
         old = json.loads(work_info.read_text()).get("config_sha256")
         if old != digest:
             raise DatasetError(f"{out}: holds an interrupted build of a different config or inputs; "
-                               "choose another --out or delete it")
+                               "choose another output folder (out) or delete it", settings=("out",))
         if not resume:
-            raise DatasetError(f"{out}: holds an interrupted build; finish it with --resume (or delete it)")
+            raise DatasetError(f"{out}: holds an interrupted build; finish it by resuming (resume) or delete it",
+                               settings=("resume",))
         return "resume"
-    if out.exists() and any(p.name not in (".work",) for p in out.iterdir()):
-        raise DatasetError(f"{out}: not empty and not a windcam dataset; choose an empty or new folder")
+    if out.exists() and any(p.name != ".work" for p in out.iterdir()):
+        raise DatasetError(f"{out}: not empty and not a windcam dataset; choose an empty or new output folder (out)",
+                           settings=("out",))
     return "new"
+
+
+def _already_built(out: Path) -> BuildSummary:
+    meta = pd.read_csv(out / "clips_metadata.csv")
+    dropped = pd.read_csv(out / "clips_dropped.csv") if (out / "clips_dropped.csv").is_file() else pd.DataFrame()
+    drops = {k: int((dropped["reason"] == k).sum()) for k in DROP_REASONS} if len(dropped) else {}
+    logger.info("%s: already built from this config; nothing rebuilt", out)
+    return BuildSummary(out, len(meta), len(meta) + len(dropped), drops, [], 0, 0.0,
+                        meta["split"].value_counts().to_dict(), rebuilt=False)
+
+
+def _plan_jobs(cfg: DatasetConfig, videos: list[Path], base: Path, strict: bool,
+               errors: list[str]) -> list[VideoJob]:
+    """Start time and recording day of every video (unparseable names are errors)."""
+    unknown = unmatched_keys(videos, cfg.start_times, base_dir=base)
+    if unknown:
+        raise DatasetError(f"start_times names {unknown}, which match no video (give file names, or paths "
+                           f"relative to the config folder {base})")
+    starts: dict[Path, pd.Timestamp] = {}
+    for v in videos:
+        try:
+            starts[v] = start_time_for(v, explicit=cfg.start_times, pattern=cfg.name_pattern, base_dir=base)
+        except VideoError as exc:
+            if strict:
+                raise
+            errors.append(str(exc))
+            logger.info("skipped: %s", exc)
+    keys: collections.Counter[str] = collections.Counter()
+    jobs = []
+    for v, t in starts.items():
+        keys[v.stem] += 1
+        key = v.stem if keys[v.stem] == 1 else f"{v.stem}__{keys[v.stem]}"
+        jobs.append(VideoJob(str(v), key, t.value, t.strftime("%Y-%m-%d")))
+    return jobs
+
+
+def _assign_splits(cfg: DatasetConfig, jobs: list[VideoJob], results: list[dict[str, object]]) -> list[VideoJob]:
+    """Split the recording days of the videos that gave at least one window (kept or
+    dropped); a video that gave none takes no day (its split is ``""``)."""
+    days = split_days([j.day for j, r in zip(jobs, results, strict=True) if int(r["windows"]) > 0], cfg.split)  # type: ignore[call-overload]
+    return [dataclasses.replace(j, split=days.get(j.day, "")) for j in jobs]
+
+
+def _check_splits(out: Path, jobs: list[VideoJob], results: list[dict[str, object]],
+                  errors: list[str]) -> list[str]:
+    """Refuse a build with no clip or no training clip; warn about an empty val or test split."""
+    kept = {s: sum(len(r["rows"]) for j, r in zip(jobs, results, strict=True) if j.split == s)  # type: ignore[arg-type]
+            for s in SPLITS}
+    if sum(kept.values()) == 0 or kept["train"] == 0:
+        drops = collections.Counter()
+        for r in results:
+            drops.update(r["drops"])  # type: ignore[arg-type]
+        why = ", ".join(f"{k} {v}" for k, v in drops.items() if v) or "no windows"
+        first = f"; first error: {errors[0]}" if errors else ""
+        what = "no clip" if sum(kept.values()) == 0 else "no training clip (the train split is empty)"
+        raise DatasetError(f"{out}: the build kept {what} of {len(jobs)} video(s) (dropped: {why}; "
+                           f"{len(errors)} video(s) failed{first})")
+    return [f"the {s} split is empty: no clip from its recording days passed the filters" for s in ("val", "test")
+            if kept[s] == 0]
+
+
+def build_dataset(cfg: DatasetConfig, out: str | Path, *, base_dir: str | Path = ".", cfg_text: str | None = None,
+                  workers: int | None = None, scheduler: str | None = None, resume: bool = False,
+                  strict: bool = False, progress: Progress | None = None) -> BuildSummary:
+    """Build the dataset described by ``cfg`` into ``out`` (see the module docstring)."""
+    t_wall = time.perf_counter()
+    out, base = Path(out), Path(base_dir)
+    videos = _resolve(cfg.videos, base, "video")
+    stations = _resolve(cfg.station, base, "station file")
+    digest = _config_hash(cfg, videos, stations)
+    if _check_out(out, digest, resume) == "done":
+        return _already_built(out)
+    series = read_station_files(stations, lst_offset_h=cfg.lst_offset_h)
+    errors: list[str] = []
+    jobs = _plan_jobs(cfg, videos, base, strict, errors)
+    work = out / ".work"
+    with _executor(workers, scheduler) as client:
+        fresh = not out.exists()
+        work.mkdir(parents=True, exist_ok=True)
+        write_bytes_atomic(work / "build.json", json.dumps({"config_sha256": digest}).encode())
+        results = _run_jobs(jobs, cfg, series, work, client=client, strict=strict, progress=progress)
+    for r in results:
+        if r["error"]:
+            errors.append(str(r["error"]))
+            logger.info("skipped: %s", r["error"])
+    jobs = _assign_splits(cfg, jobs, results)
+    try:
+        warnings = _check_splits(out, jobs, results, errors)
+    except DatasetError:
+        shutil.rmtree(work, ignore_errors=True)  # nothing worth resuming: the inputs must change
+        if fresh:
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+    for w in warnings:
+        logger.info("%s", w)
+    inputs = _BuildInputs(cfg, cfg_text, digest, jobs, results, errors, series, stations, tuple(warnings))
+    return _finalize(out, inputs, t_wall)
+
+
+def _run_local(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path, strict: bool,
+               progress: Progress | None, report: Callable[[dict[str, object]], None]) -> list[dict[str, object]]:
+    results = []
+    for job in jobs:
+        name = Path(job.path).name
+        try:
+            frames: int | None = probe(job.path).frames or None
+        except VideoError:
+            frames = None
+        if progress:
+            progress(ProgressUpdate(name, 0, frames))
+        cb = (lambda n, _name=name, _f=frames: progress(ProgressUpdate(_name, n, _f))) if progress else None
+        r = process_video(job, cfg, series, str(work), progress=cb, strict=strict)
+        results.append(r)
+        report(r)
+    return results
+
+
+#: Seconds to wait for a Dask scheduler given by address.
+SCHEDULER_TIMEOUT_S = 10.0
+
+
+@contextlib.contextmanager
+def _executor(workers: int | None, scheduler: str | None) -> Iterator[object | None]:
+    """A Dask client (local cluster of ``workers``, or the scheduler at ``scheduler``), or
+    None to build in this process. An unreachable scheduler is a DatasetError within
+    :data:`SCHEDULER_TIMEOUT_S`."""
+    if workers is not None and workers < 1:
+        raise ConfigError(f"workers = {workers}: give at least 1 worker (workers), or none to build in one process",
+                          settings=("workers",))
+    if not workers and not scheduler:
+        yield None
+        return
+    from dask.distributed import Client, LocalCluster
+
+    if logging.getLogger().getEffectiveLevel() > logging.INFO:  # Dask's INFO chatter only with -v
+        for name in ("distributed", "distributed.scheduler", "distributed.nanny", "distributed.worker",
+                     "distributed.core", "distributed.http.proxy"):
+            logging.getLogger(name).setLevel(logging.WARNING)
+    cluster = None
+    try:
+        if scheduler:
+            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=None, silence_logs=logging.WARNING)
+            client = Client(cluster)
+    except (OSError, TimeoutError, ValueError) as exc:
+        if cluster is not None:
+            cluster.close()
+        raise DatasetError(f"cannot reach the Dask scheduler at {scheduler} (scheduler; {type(exc).__name__}: {exc})",
+                           settings=("scheduler",)) from None
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _run_dask(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path, client: object,
+              strict: bool, report: Callable[[dict[str, object]], None]) -> list[dict[str, object]]:
+    from dask.distributed import as_completed
+
+    futures = client.map(process_video, jobs, cfg=cfg, series=series, work=str(work), strict=strict,  # type: ignore[attr-defined]
+                         pure=False)
+    by_key: dict[str, dict[str, object]] = {}
+    for fut in as_completed(futures):
+        r = fut.result()
+        by_key[str(r["key"])] = r
+        report(r)
+    return [by_key[j.key] for j in jobs]
+
+
+def _run_jobs(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path, *, client: object | None,
+              strict: bool, progress: Progress | None) -> list[dict[str, object]]:
+    totals = {"kept": 0, "dropped": 0}
+    finished = [0]
+
+    def report(r: dict[str, object]) -> None:
+        finished[0] += 1
+        totals["kept"] += len(r["rows"])  # type: ignore[arg-type]
+        totals["dropped"] += sum(r["drops"].values())  # type: ignore[union-attr]
+        if progress:
+            progress(ProgressUpdate("overall", finished[0], len(jobs), dict(totals)))
+
+    if client is None:
+        return _run_local(jobs, cfg, series, work, strict, progress, report)
+    return _run_dask(jobs, cfg, series, work, client, strict, report)
+
+
+# ---------------------------------------------------------------------------- finishing
+@dataclass(frozen=True)
+class _BuildInputs:
+    """Everything the final step needs besides the output folder."""
+
+    cfg: DatasetConfig
+    cfg_text: str | None
+    digest: str
+    jobs: list[VideoJob]
+    results: list[dict[str, object]]
+    errors: list[str]
+    series: WindSeries
+    stations: list[Path]
+    warnings: tuple[str, ...] = ()
+
+
+def _place_clips(out: Path, job: VideoJob, rows: list[dict[str, object]], seen: collections.Counter[str],
+                 bins: tuple[float, ...]) -> list[dict[str, object]]:
+    """Move one video's clips to their split folder under their final names; their metadata rows.
+
+    Names are ``clip_YYYYMMDD_HHMMSS``, then ``_1``, ``_2`` … for later clips in the same second.
+    """
+    meta = []
+    for row in sorted(rows, key=lambda x: x["index"]):  # type: ignore[arg-type, return-value]
+        base = "clip_" + pd.Timestamp(row["t_start_ns"], tz="UTC").strftime("%Y%m%d_%H%M%S")  # type: ignore[arg-type]
+        name = base if seen[base] == 0 else f"{base}_{seen[base]}"
+        seen[base] += 1
+        src = out / ".work" / job.key / f"{row['index']:06d}.npy"
+        dst = out / job.split / f"{name}.npy"
+        if src.is_file():
+            os.replace(src, dst)
+        elif not dst.is_file():
+            raise DatasetError(f"{src}: clip file missing; delete {out} and build again")
+        meta.append({
+            "filename": f"{name}.npy", "split": job.split, "t_mid_utc": iso_utc(row["t_mid_ns"]),  # type: ignore[arg-type]
+            "wind_kmh": row["wind_kmh"], "class_id": int(class_ids(np.array([row["wind_kmh"]]), bins)[0]),
+            "video": Path(job.path).name, "start_pts_s": row["start_pts_s"], "start_frame": row["start_frame"],
+            "blur_var": row["blur_var"], "occlusion_frac": row["occlusion_frac"], "day": job.day,
+            "t_start_utc": iso_utc(row["t_start_ns"])})  # type: ignore[arg-type]
+    return meta
+
+
+def _drop_rows(job: VideoJob, dropped: list[dict[str, object]]) -> list[dict[str, object]]:
+    return [{"video": Path(job.path).name, "t_start_utc": iso_utc(row["t_start_ns"]),  # type: ignore[arg-type]
+             "t_mid_utc": iso_utc(row["t_mid_ns"]), "start_pts_s": row["start_pts_s"],  # type: ignore[arg-type]
+             "start_frame": row["start_frame"], "reason": row["reason"], "wind_kmh": row["wind_kmh"],
+             "blur_var": row["blur_var"], "occlusion_frac": row["occlusion_frac"]}
+            for row in sorted(dropped, key=lambda x: x["index"])]  # type: ignore[arg-type, return-value]
+
+
+def _train_stats(hist: np.ndarray, n_clips: int) -> dict[str, object]:
+    """Mean and std of the training split in [0, 1] units, exact (from an integer histogram)."""
+    values = np.arange(256, dtype=np.float64) / 255.0
+    npix = int(hist.sum())
+    mean = float((hist * values).sum() / npix) if npix else float("nan")
+    var = float((hist * (values - mean) ** 2).sum() / npix) if npix else float("nan")
+    return {"mean": mean, "std": math.sqrt(var) if npix else float("nan"), "pixels": npix, "clips": n_clips,
+            "units": "[0, 1] = uint8 / 255", "split": "train"}
 
 
 def _bin_table(meta: pd.DataFrame, n_bins: int) -> tuple[list[str], list[str]]:
     """Per-bin counts per split and shares against the whole; flags > 3 percentage points."""
     lines, flags = [], []
     total = meta["class_id"].value_counts().reindex(range(n_bins), fill_value=0)
-    header = f"{'bin':>4} {'all':>7} {'all%':>6}" + "".join(f" {s:>7} {s + '%':>7}" for s in SPLITS)
-    lines.append(header)
+    lines.append(f"{'bin':>4} {'all':>7} {'all%':>6}" + "".join(f" {s:>7} {s + '%':>7}" for s in SPLITS))
     shares = {}
     for s in SPLITS:
         sub = meta[meta["split"] == s]["class_id"].value_counts().reindex(range(n_bins), fill_value=0)
@@ -289,184 +537,28 @@ def _bin_table(meta: pd.DataFrame, n_bins: int) -> tuple[list[str], list[str]]:
     return lines, flags
 
 
-def build_dataset(cfg: DatasetConfig, out: str | Path, *, base_dir: str | Path = ".", cfg_text: str | None = None,
-                  workers: int | None = None, scheduler: str | None = None, resume: bool = False,
-                  strict: bool = False, progress: Progress | None = None) -> BuildSummary:
-    """Build the dataset described by ``cfg`` into ``out`` (see the module docstring)."""
-    t_wall = time.perf_counter()
-    out = Path(out)
-    base = Path(base_dir)
-    videos = _resolve(cfg.videos, base, "video")
-    stations = _resolve(cfg.station, base, "station file")
-    digest = _config_hash(cfg, videos, stations)
-    state = _check_out(out, digest, resume)
-    if state == "done":
-        meta = pd.read_csv(out / "clips_metadata.csv")
-        dropped = pd.read_csv(out / "clips_dropped.csv") if (out / "clips_dropped.csv").is_file() else pd.DataFrame()
-        drops = {k: int((dropped["reason"] == k).sum()) for k in DROP_REASONS} if len(dropped) else {}
-        logger.info("%s: already built from this config", out)
-        return BuildSummary(out, len(meta), len(meta) + len(dropped), drops, [], 0, 0.0,
-                            meta["split"].value_counts().to_dict())
-    series = read_station_files(stations, lst_offset_h=cfg.lst_offset_h)
-    work = out / ".work"
-    work.mkdir(parents=True, exist_ok=True)
-    _atomic_bytes(work / "build.json", json.dumps({"config_sha256": digest}).encode())
-
-    errors: list[str] = []
-    jobs: list[VideoJob] = []
-    starts: dict[Path, pd.Timestamp] = {}
-    for v in videos:
-        try:
-            starts[v] = start_time_for(v, explicit=cfg.start_times, pattern=cfg.name_pattern)
-        except VideoError as exc:
-            if strict:
-                raise
-            errors.append(str(exc))
-            logger.error("%s", exc)
-    days = split_days([t.strftime("%Y-%m-%d") for t in starts.values()], cfg.split)
-    keys = collections.Counter()
-    for v, t in starts.items():
-        keys[v.stem] += 1
-        key = v.stem if keys[v.stem] == 1 else f"{v.stem}__{keys[v.stem]}"
-        day = t.strftime("%Y-%m-%d")
-        jobs.append(VideoJob(str(v), key, t.value, day, days[day]))
-
-    results = _run_jobs(jobs, cfg, series, work, workers=workers, scheduler=scheduler, progress=progress)
-    for r in results:
-        if r["error"]:
-            if strict:
-                raise VideoError(str(r["error"]))
-            errors.append(str(r["error"]))
-            logger.error("%s", r["error"])
-    summary = _finalize(out, cfg, cfg_text, digest, jobs, results, errors, series, stations, t_wall)
-    return summary
-
-
-def _run_jobs(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path, *,
-              workers: int | None, scheduler: str | None, progress: Progress | None) -> list[dict[str, object]]:
-    totals = {"videos": 0, "n_videos": len(jobs), "kept": 0, "dropped": 0}
-
-    def report(r: dict[str, object]) -> None:
-        totals["videos"] += 1
-        totals["kept"] += len(r["rows"])  # type: ignore[arg-type]
-        totals["dropped"] += sum(r["drops"].values())  # type: ignore[union-attr]
-        if progress:
-            progress("overall", dict(totals))
-
-    if not workers and not scheduler:
-        results = []
-        for job in jobs:
-            try:
-                frames = probe(job.path).frames
-            except VideoError:
-                frames = 0
-            if progress:
-                progress("video", {"name": Path(job.path).name, "done": 0, "total": frames})
-            cb = (lambda n, _j=job, _f=frames: progress("video", {"name": Path(_j.path).name, "done": n,
-                                                                  "total": _f})) if progress else None
-            r = process_video(job, cfg, series, str(work), progress=cb)
-            results.append(r)
-            report(r)
-        return results
-    from dask.distributed import Client, LocalCluster, as_completed
-
-    cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=None)
-        client = Client(cluster)
-    try:
-        futures = client.map(process_video, jobs, cfg=cfg, series=series, work=str(work), pure=False)
-        by_key: dict[str, dict[str, object]] = {}
-        for fut in as_completed(futures):
-            r = fut.result()
-            by_key[str(r["key"])] = r
-            report(r)
-        return [by_key[j.key] for j in jobs]
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
-def _finalize(out: Path, cfg: DatasetConfig, cfg_text: str | None, digest: str, jobs: list[VideoJob],
-              results: list[dict[str, object]], errors: list[str], series: WindSeries, stations: list[Path],
-              t_wall: float) -> BuildSummary:
-    work = out / ".work"
-    for s in SPLITS:
-        (out / s).mkdir(parents=True, exist_ok=True)
-    # names: clip_YYYYMMDD_HHMMSS, then _1, _2 … for later clips in the same second
-    seen: collections.Counter[str] = collections.Counter()
-    meta_rows, drop_rows = [], []
-    bins = cfg.bins_kmh
-    hist = np.zeros(256, np.int64)
-    for job, r in sorted(zip(jobs, results, strict=True), key=lambda jr: (jr[0].path, jr[0].key)):
-        for row in sorted(r["rows"], key=lambda x: x["index"]):  # type: ignore[arg-type, index]
-            base = "clip_" + pd.Timestamp(row["t_start_ns"], tz="UTC").strftime("%Y%m%d_%H%M%S")
-            name = base if seen[base] == 0 else f"{base}_{seen[base]}"
-            seen[base] += 1
-            src = work / job.key / f"{row['index']:06d}.npy"
-            dst = out / job.split / f"{name}.npy"
-            if src.is_file():
-                os.replace(src, dst)
-            elif not dst.is_file():
-                raise DatasetError(f"{src}: clip file missing; delete {out} and build again")
-            meta_rows.append({
-                "filename": f"{name}.npy", "split": job.split, "t_mid_utc": _iso(row["t_mid_ns"]),
-                "wind_kmh": row["wind_kmh"], "class_id": int(class_ids(np.array([row["wind_kmh"]]), bins)[0]),
-                "video": Path(job.path).name, "start_pts_s": row["start_pts_s"], "start_frame": row["start_frame"],
-                "blur_var": row["blur_var"], "occlusion_frac": row["occlusion_frac"], "day": job.day,
-                "t_start_utc": _iso(row["t_start_ns"])})
-        for row in sorted(r["dropped"], key=lambda x: x["index"]):  # type: ignore[arg-type, index]
-            drop_rows.append({"video": Path(job.path).name, "t_start_utc": _iso(row["t_start_ns"]),
-                              "t_mid_utc": _iso(row["t_mid_ns"]), "start_pts_s": row["start_pts_s"],
-                              "start_frame": row["start_frame"], "reason": row["reason"],
-                              "wind_kmh": row["wind_kmh"], "blur_var": row["blur_var"],
-                              "occlusion_frac": row["occlusion_frac"]})
-        if job.split == "train":
-            hist += np.asarray(r["hist"], np.int64)
-    meta = pd.DataFrame(meta_rows, columns=METADATA_COLUMNS)
-    dropped = pd.DataFrame(drop_rows, columns=["video", "t_start_utc", "t_mid_utc", "start_pts_s", "start_frame",
-                                               "reason", "wind_kmh", "blur_var", "occlusion_frac"])
-    # statistics of the training split in [0, 1] units, exact (integer histogram)
-    values = np.arange(256, dtype=np.float64) / 255.0
-    npix = int(hist.sum())
-    mean = float((hist * values).sum() / npix) if npix else float("nan")
-    var = float((hist * (values - mean) ** 2).sum() / npix) if npix else float("nan")
-    stats = {"mean": mean, "std": math.sqrt(var) if npix else float("nan"), "pixels": npix,
-             "clips": int((meta["split"] == "train").sum()), "units": "[0, 1] = uint8 / 255", "split": "train"}
-    drops = {k: int(sum(r["drops"][k] for r in results)) for k in DROP_REASONS}  # type: ignore[index]
-    windows = int(sum(int(r["windows"]) for r in results))  # type: ignore[arg-type]
-    frames = int(sum(int(r["frames"]) for r in results))  # type: ignore[arg-type]
-    wall = time.perf_counter() - t_wall
-
-    _atomic_bytes(out / "cfg.yaml", (cfg_text if cfg_text is not None else
-                                     yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)).encode())
-    _atomic_bytes(out / "stats.json", (json.dumps(stats, indent=2, sort_keys=True) + "\n").encode())
-    _atomic_bytes(out / "build.json", (json.dumps({"config_sha256": digest, "windcam_version": __version__,
-                                                   "videos": [Path(j.path).name for j in jobs]},
-                                                  indent=2, sort_keys=True) + "\n").encode())
-    n_bins = len(cfg.bins_kmh) + 1
-    table, flags = _bin_table(meta, n_bins)
+def _build_log(inp: _BuildInputs, meta: pd.DataFrame, drops: dict[str, int], windows: int, frames: int,
+               wall: float) -> str:
+    """The human-readable account of a build (settings, videos, acceptance, shares, timings)."""
+    cfg = inp.cfg
+    summary = inp.series.summary()
     log = [f"windcam {__version__} dataset build", "", "settings:",
            *("  " + line for line in yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False).splitlines()),
-           "", f"station: {len(stations)} file(s), {series.summary()['first_utc']} .. "
-           f"{series.summary()['last_utc']}, cadence {series.cadence.total_seconds():g} s", "", "videos:"]
-    for job, r in zip(jobs, results, strict=True):
-        d = r["drops"]
-        log.append(f"  {Path(job.path).name}: start {_iso(job.start_utc_ns)}, day {job.day} -> {job.split}, "
-                   f"{float(r['duration_s']):.2f} s, {r['frames']} frames, {r['windows']} windows, "
-                   f"{len(r['rows'])} kept, dropped {d}" + (f", ERROR: {r['error']}" if r["error"] else ""))  # type: ignore[arg-type]
+           "", f"station: {len(inp.stations)} file(s), {summary['first_utc']} .. {summary['last_utc']}, "
+           f"cadence {inp.series.cadence.total_seconds():g} s", "", "videos:"]
+    for job, r in zip(inp.jobs, inp.results, strict=True):
+        split = job.split or "no split (no window)"
+        log.append(f"  {Path(job.path).name}: start {iso_utc(job.start_utc_ns)}, day {job.day} -> {split}, "
+                   f"{float(r['duration_s']):.2f} s, {r['frames']} frames, {r['windows']} windows, "  # type: ignore[arg-type]
+                   f"{len(r['rows'])} kept, dropped {r['drops']}" + (f", ERROR: {r['error']}" if r["error"] else ""))  # type: ignore[arg-type]
     accept = len(meta) / windows if windows else 0.0
     log += ["", f"windows: {windows}, kept: {len(meta)}, acceptance: {100 * accept:.1f} %",
             "dropped: " + ", ".join(f"{k} {v}" for k, v in drops.items()),
             "per split: " + ", ".join(f"{s} {int((meta['split'] == s).sum())} clips / "
-                                      f"{len({j.day for j in jobs if j.split == s})} days" for s in SPLITS),
-            "", "per-bin counts and shares (bins: " + ", ".join(
-                [f"[{a:g},{b:g})" for a, b in zip((0.0, *cfg.bins_kmh), cfg.bins_kmh, strict=False)]
-                + [f">={cfg.bins_kmh[-1]:g}"]) + " km/h):", *table]
+                                      f"{len({j.day for j in inp.jobs if j.split == s})} days" for s in SPLITS),
+            "", "per-bin counts and shares (bins: " + ", ".join(bin_names(cfg.bins_kmh)) + " km/h):"]
+    table, flags = _bin_table(meta, len(cfg.bins_kmh) + 1)
+    log += table
     if flags:
         shown = "; ".join(flags[:4]) + (f"; … ({len(flags) - 4} more)" if len(flags) > 4 else "")
         log += ["", f"share check: {len(flags)} split/bin shares differ from the whole by more than 3 "
@@ -475,18 +567,51 @@ def _finalize(out: Path, cfg: DatasetConfig, cfg_text: str | None, digest: str, 
         log += ["", "share check: every split's bin shares are within 3 percentage points of the whole"]
     log += ["", f"throughput: {frames / wall if wall else 0:.1f} frames/s, {len(meta) / wall if wall else 0:.1f} "
             f"clips/s ({wall:.1f} s wall)"]
-    if errors:
-        log += ["", "errors:", *("  " + e for e in errors)]
-    _atomic_bytes(out / "build.log", ("\n".join(log) + "\n").encode())
-    timings = {"wall_s": wall, "frames": frames, "frames_per_s": frames / wall if wall else None,
-               "clips_per_s": len(meta) / wall if wall else None,
-               "videos": {Path(j.path).name: r.get("seconds") for j, r in zip(jobs, results, strict=True)}}
-    _atomic_bytes(out / "timings.json", (json.dumps(timings, indent=2) + "\n").encode())
-    _atomic_bytes(out / "clips_dropped.csv", dropped.to_csv(index=False, lineterminator="\n").encode())
-    _atomic_bytes(out / "clips_metadata.csv", meta.to_csv(index=False, lineterminator="\n").encode())  # last
-    shutil.rmtree(work, ignore_errors=True)
-    return BuildSummary(out, len(meta), windows, drops, errors, frames, wall,
-                        {s: int((meta["split"] == s).sum()) for s in SPLITS})
+    if inp.warnings:
+        log += ["", "warnings:", *("  " + w for w in inp.warnings)]
+    if inp.errors:
+        log += ["", "errors:", *("  " + e for e in inp.errors)]
+    return "\n".join(log) + "\n"
+
+
+def _finalize(out: Path, inp: _BuildInputs, t_wall: float) -> BuildSummary:
+    """Name and place the clips, then write stats, build.json, the log, timings and, last,
+    the manifest (its presence marks a finished dataset)."""
+    for s in SPLITS:
+        (out / s).mkdir(parents=True, exist_ok=True)
+    seen: collections.Counter[str] = collections.Counter()
+    meta_rows, drop_rows = [], []
+    hist = np.zeros(256, np.int64)
+    for job, r in sorted(zip(inp.jobs, inp.results, strict=True), key=lambda jr: (jr[0].path, jr[0].key)):
+        if not job.split:
+            continue  # gave no window
+        meta_rows += _place_clips(out, job, r["rows"], seen, inp.cfg.bins_kmh)  # type: ignore[arg-type]
+        drop_rows += _drop_rows(job, r["dropped"])  # type: ignore[arg-type]
+        if job.split == "train":
+            hist += np.asarray(r["hist"], np.int64)
+    meta = pd.DataFrame(meta_rows, columns=METADATA_COLUMNS)
+    dropped = pd.DataFrame(drop_rows, columns=DROPPED_COLUMNS)
+    drops = {k: int(sum(r["drops"][k] for r in inp.results)) for k in DROP_REASONS}  # type: ignore[index]
+    windows = int(sum(int(r["windows"]) for r in inp.results))  # type: ignore[call-overload]
+    frames = int(sum(int(r["frames"]) for r in inp.results))  # type: ignore[call-overload]
+    wall = time.perf_counter() - t_wall
+    cfg_text = inp.cfg_text if inp.cfg_text is not None else yaml.safe_dump(inp.cfg.model_dump(mode="json"),
+                                                                              sort_keys=False)
+    write_text_atomic(out / "cfg.yaml", cfg_text)
+    write_json_atomic(out / "stats.json", _train_stats(hist, int((meta["split"] == "train").sum())))
+    write_json_atomic(out / "build.json", {"config_sha256": inp.digest, "windcam_version": __version__,
+                                           "videos": [Path(j.path).name for j in inp.jobs]})
+    write_text_atomic(out / "build.log", _build_log(inp, meta, drops, windows, frames, wall))
+    write_text_atomic(out / "timings.json", json.dumps({
+        "wall_s": wall, "frames": frames, "frames_per_s": frames / wall if wall else None,
+        "clips_per_s": len(meta) / wall if wall else None,
+        "videos": {Path(j.path).name: r.get("seconds") for j, r in zip(inp.jobs, inp.results, strict=True)}},
+        indent=2) + "\n")
+    write_text_atomic(out / "clips_dropped.csv", dropped.to_csv(index=False, lineterminator="\n"))
+    write_text_atomic(out / "clips_metadata.csv", meta.to_csv(index=False, lineterminator="\n"))  # last
+    shutil.rmtree(out / ".work", ignore_errors=True)
+    return BuildSummary(out, len(meta), windows, drops, inp.errors, frames, wall,
+                        {s: int((meta["split"] == s).sum()) for s in SPLITS}, warnings=inp.warnings)
 
 
 def data_file_digests(out: str | Path) -> dict[str, str]:

@@ -2,17 +2,27 @@
 
 from __future__ import annotations
 
+import logging
+from typing import Any
+
 from pydantic import Field, field_validator, model_validator
 
-from windcam.clips.windows import BINS_KMH
+from windcam.clips.labels import BINS_KMH
+from windcam.clips.spec import ClipSpec
 from windcam.config import StageConfig
 
 __all__ = ["DatasetConfig"]
 
+logger = logging.getLogger(__name__)
+
+#: Keys of the first release's flat layout → their place in ``clip:``.
+_FLAT_CLIP_KEYS = {"clip_s": "clip_s", "stride_s": "stride_s", "frames": "n_frames", "crop_xyxy": "crop_xyxy",
+                   "crop_size": "crop_size", "out_size": "out_size"}
+
 
 class DatasetConfig(StageConfig):
-    """Inputs and every parameter of ``windcam dataset build``. Paths are relative to the
-    YAML file's folder."""
+    """Inputs and every parameter of ``windcam dataset build``. Paths (and ``start_times``
+    keys that are paths) are relative to the YAML file's folder."""
 
     videos: list[str] = Field(..., min_length=1, description="Video files or glob patterns.")
     station: list[str] = Field(..., min_length=1, description="Station files (any format windcam reads) or globs.")
@@ -21,15 +31,10 @@ class DatasetConfig(StageConfig):
     max_gap_s: float | None = Field(None, gt=0, description="Longest label gap bridged, s; default 2 x cadence.")
     name_pattern: str | None = Field(None, description="strftime pattern of the file-name stem (UTC); default: "
                                      "the built-in patterns (20240501T093512Z, 2024-05-01_09-35-12, ...).")
-    start_times: dict[str, str] = Field(default_factory=dict,
-                                        description="File name (or path) -> ISO-8601 UTC start, for names without one.")
-    clip_s: float = Field(2.7, gt=0, le=60, description="Clip length, s.")
-    stride_s: float = Field(1.0, gt=0, le=600, description="Clip stride, s (= clip_s for disjoint Phase 2 segments).")
-    frames: int = Field(20, ge=2, le=256, description="Equally spaced frames per clip.")
-    crop_xyxy: tuple[int, int, int, int] | None = Field(
-        None, description="Crop box x1,y1,x2,y2 in source pixels; default: a crop_size box centred, clamped.")
-    crop_size: tuple[int, int] = Field((1280, 720), description="Width, height of the default centred crop, px.")
-    out_size: int = Field(224, ge=16, le=1024, description="Output frame size (square), px.")
+    start_times: dict[str, str] = Field(
+        default_factory=dict, description="Video file name, or path relative to the config, -> ISO-8601 UTC start, "
+                                          "for names without one.")
+    clip: ClipSpec = Field(default_factory=ClipSpec, description="Clip length, stride, frames, crop and size.")
     blur_threshold: float = Field(80.0, ge=0, description="Drop if the Laplacian variance of the first frame is below.")
     occlusion_delta: int = Field(20, ge=0, le=255, description="Grey-level change that counts a pixel as changed.")
     occlusion_frac: float = Field(0.4, gt=0, le=1, description="Drop if more than this share of pixels changes "
@@ -38,8 +43,24 @@ class DatasetConfig(StageConfig):
     split: tuple[float, float, float] = Field(
         (9, 2, 3), description="Train/val/test by recording day: day counts (when they add up to the number of "
                                "days) or proportions.")
-    seed: int = Field(42, ge=0, description="Seed for any random choice (the build itself makes none).")
     decode_threads: int = Field(0, ge=0, le=64, description="Decoder threads per video (0 = FFmpeg's choice).")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _flat_clip_keys(cls, data: Any) -> Any:
+        """Accept the first release's flat keys (``clip_s: 2.7`` …) as ``clip:`` entries."""
+        if not isinstance(data, dict) or not any(k in data for k in _FLAT_CLIP_KEYS):
+            return data
+        data = dict(data)
+        clip = dict(data.get("clip") or {})
+        for old, new in _FLAT_CLIP_KEYS.items():
+            if old in data:
+                if new in clip:
+                    raise ValueError(f"{old!r} is given twice: at the top level and as clip.{new}")
+                clip[new] = data.pop(old)
+                logger.info("dataset config: top-level %r read as clip.%s", old, new)
+        data["clip"] = clip
+        return data
 
     @field_validator("bins_kmh")
     @classmethod

@@ -10,30 +10,35 @@ __all__ = ["crop_box", "preprocess"]
 
 def crop_box(frame_w: int, frame_h: int, *, crop_xyxy: tuple[int, int, int, int] | None = None,
              size: tuple[int, int] = (1280, 720)) -> tuple[int, int, int, int]:
-    """The crop box in source pixels, clamped to the frame.
+    """The crop box in source pixels.
 
     Parameters
     ----------
     frame_w, frame_h : int
         Source frame size, pixels.
     crop_xyxy : (x1, y1, x2, y2), optional
-        An explicit box; default: a ``size`` box centred in the frame.
+        An explicit box; it must lie inside the frame (it is never clamped silently).
     size : (width, height)
-        Size of the default centred box (1280×720, as in the seed).
+        Size of the default centred box (1280×720, as in the seed); a frame smaller than
+        that is used whole.
 
     Returns
     -------
     (x1, y1, x2, y2) : ints with 0 ≤ x1 < x2 ≤ frame_w, 0 ≤ y1 < y2 ≤ frame_h
+
+    Raises
+    ------
+    ValueError
+        The explicit box is not inside the frame.
     """
     if crop_xyxy is None:
         w, h = min(size[0], frame_w), min(size[1], frame_h)
         x1, y1 = (frame_w - w) // 2, (frame_h - h) // 2
         return x1, y1, x1 + w, y1 + h
-    x1, y1, x2, y2 = crop_xyxy
-    x1, x2 = sorted((int(np.clip(x1, 0, frame_w)), int(np.clip(x2, 0, frame_w))))
-    y1, y2 = sorted((int(np.clip(y1, 0, frame_h)), int(np.clip(y2, 0, frame_h))))
-    if x2 - x1 < 2 or y2 - y1 < 2:
-        raise ValueError(f"crop box {crop_xyxy} leaves no image inside a {frame_w}x{frame_h} frame")
+    x1, y1, x2, y2 = (int(v) for v in crop_xyxy)
+    if not (0 <= x1 < x2 <= frame_w and 0 <= y1 < y2 <= frame_h):
+        raise ValueError(f"crop_xyxy {[x1, y1, x2, y2]} is not inside the {frame_w}x{frame_h} frame "
+                         f"(need 0 <= x1 < x2 <= {frame_w}, 0 <= y1 < y2 <= {frame_h})")
     return x1, y1, x2, y2
 
 

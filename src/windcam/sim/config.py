@@ -7,11 +7,15 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
+from windcam.clips.spec import ClipSpec
 from windcam.config import StageConfig
 
 __all__ = ["PRESET_DEFAULTS", "SimConfig", "StationSimConfig"]
 
 Preset = Literal["phase1", "phase2", "vehicle-turns"]
+#: libx264's speed presets (fastest first).
+X264Preset = Literal["ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow",
+                     "placebo"]
 
 #: Defaults that depend on the preset (used where a field is left as None).
 PRESET_DEFAULTS: dict[str, dict[str, object]] = {
@@ -65,24 +69,44 @@ class SimConfig(StageConfig):
     defocus_per_min: float = Field(0.5, ge=0, le=20, description="Defocus episodes per minute.")
     noise_sigma: float = Field(1.0, ge=0, le=20, description="Sensor noise, grey levels (1σ).")
     crf: int = Field(23, ge=0, le=51, description="x264 constant rate factor.")
-    x264_preset: str = Field("ultrafast", description="x264 speed preset (ultrafast: 720p60 above 60 fps, one core).")
+    x264_preset: X264Preset = Field("ultrafast",
+                                    description="x264 speed preset (ultrafast: 720p60 above 60 fps, one core).")
     threads: int = Field(1, ge=1, le=64, description="Encoder threads.")
     station: StationSimConfig = Field(default_factory=StationSimConfig)
+    clip: ClipSpec = Field(default_factory=ClipSpec,
+                           description="Windows of the truth and the floor: the ClipSpec your dataset uses.")
+    split: tuple[float, float, float] = Field(
+        (9, 2, 3), description="Train/val/test by recording day for --export-yolo: the dataset build's rule "
+                               "(day counts when they add up, else proportions), so test days stay unseen.")
 
     @field_validator("width", "height")
     @classmethod
     def _even(cls, v: int) -> int:
         if v % 2:
-            raise ValueError(f"must be even for yuv420p video, got {v}")
+            raise ValueError(f"frame sizes must be even numbers (yuv420p video), got {v}")
+        return v
+
+    @field_validator("leaf_density_range")
+    @classmethod
+    def _densities(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if not all(0.0 <= d <= 1.0 for d in v):
+            raise ValueError(f"leaf densities must lie in [0, 1] (0 bare, 1 full leaf), got {list(v)}")
         return v
 
     @model_validator(mode="after")
     def _dates(self) -> SimConfig:
         if self.end_date <= self.start_date:
             raise ValueError(f"end_date {self.end_date} must be after start_date {self.start_date}")
+        span = (self.end_date - self.start_date).days + 1
+        if self.days > span:
+            raise ValueError(f"days = {self.days}, but start_date {self.start_date} .. end_date {self.end_date} "
+                             f"holds only {span} days; give fewer days or a longer span")
         lo, hi = self.day_mean_range_kmh
         if not 0 <= lo <= hi:
             raise ValueError(f"day_mean_range_kmh must satisfy 0 <= low <= high, got {self.day_mean_range_kmh}")
+        if self.preset == "phase1" and self.n_trees not in (None, 1):
+            raise ValueError(f"n_trees = {self.n_trees}: phase1 films one tree; n_trees applies to phase2 and "
+                             "vehicle-turns")
         return self
 
     def resolved(self, key: str) -> object:

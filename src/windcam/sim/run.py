@@ -6,7 +6,7 @@ Output layout (``DIR``)::
     videos/<UTC start>.mp4                      H.264 yuv420p, e.g. 20240501T093512Z.mp4
     station/en_climate_hourly_<PR>_<id>_<MM>-<YYYY>_P1H.csv   ECCC bulk hourly, header V4
     station/wind_10min.csv                      plain CSV of 10-minute means (UTC, interval end)
-    truth/<video stem>.parquet                  one row per frame and visible tree
+    truth/<video stem>.csv.gz                   one row per frame and visible tree (read_truth)
     floor.json                                  error of an ideal local-wind estimator vs the labels
     scene.json                                  every parameter, the seed, the windcam version
 """
@@ -14,10 +14,11 @@ Output layout (``DIR``)::
 from __future__ import annotations
 
 import datetime as dt
+import gzip
+import hashlib
 import json
 import logging
-import os
-from collections.abc import Callable
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +27,10 @@ import numpy as np
 import pandas as pd
 
 from windcam import __version__
+from windcam._io import atomic_path, check_image_path, write_bytes_atomic, write_json_atomic, write_text_atomic
+from windcam.clips import SPLITS, ClipSpec, split_days
+from windcam.errors import ConfigError
+from windcam.progress import Progress, ProgressUpdate
 from windcam.sim.config import SimConfig
 from windcam.sim.scene import (
     Background,
@@ -41,6 +46,7 @@ from windcam.sim.scene import (
 )
 from windcam.sim.trees import SPECIES, make_sprite, simulate_motion
 from windcam.sim.wind import correlated_turbulence, turbulence
+from windcam.timeutil import iso_utc
 from windcam.video.writer import VideoWriter
 from windcam.weather.eccc import write_bulk_hourly_v4
 from windcam.weather.lst import lst_offset_from_coords
@@ -49,11 +55,9 @@ from windcam.weather.series import StationInfo, WindSeries
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["DayPlan", "SimResult", "Synoptic", "compute_floor", "plan_days", "run_sim", "window_truth"]
+__all__ = ["DayPlan", "SimResult", "Synoptic", "compute_floor", "plan_days", "read_truth", "run_sim", "window_truth",
+           "write_truth"]
 
-Progress = Callable[[str, int, int], None]
-CLIP_S = 2.7
-STRIDE_S = 1.0
 
 
 def rng_for(seed: int, *keys: int) -> np.random.Generator:
@@ -248,63 +252,107 @@ def _episodes(rng: np.random.Generator, rate_per_min: float, minutes: float, n_f
     return sorted(out)
 
 
-def build_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Scene, SessionSpec]:
-    """Build the scene of one recording session (no rendering yet)."""
-    seed = cfg.seed
-    fps = float(cfg.resolved("fps"))  # type: ignore[arg-type]
-    W, H = cfg.width, cfg.height
-    n = int(round(cfg.minutes * 60 * fps))
-    rng = rng_for(seed, 10, plan.index)
-    t_rel = np.arange(n) / fps
-    t_abs = plan.start_utc.value / 1e9 + t_rel
+@dataclass(frozen=True)
+class SceneParams:
+    """The fixed geometry and event constants of a scene (all documented in docs/simulator.md).
+
+    Lengths in metres, image quantities as fractions of the frame, times in seconds.
+    """
+
+    #: Phase 1 (tripod): focal length / frame width, tree distance, crown height / frame height
+    #: (scale range), and the height of the camera above the ground at the trunk.
+    tripod_focal_frac: float = 0.9
+    tripod_depth_m: float = 15.0
+    tripod_crown_frac: float = 0.6
+    tripod_crown_scale: tuple[float, float] = (0.92, 1.08)
+    tripod_ground_y_frac: float = 0.93
+    tripod_camera_height_m: float = 1.6
+    #: Phase 2 (vehicle): focal / width, horizon height / frame height, tree depths, crown
+    #: heights, and the cap on a crown's image height (fraction of the frame).
+    vehicle_focal_frac: float = 0.8
+    vehicle_horizon_frac: float = 0.55
+    vehicle_depth_m: tuple[float, float] = (16.0, 45.0)
+    vehicle_crown_m: tuple[float, float] = (3.5, 7.0)
+    vehicle_crown_cap_frac: float = 0.62
+    #: Tree spacing jitter (fraction of the spacing).
+    spacing_jitter: float = 0.3
+    #: vehicle-turns: relative speed swing, speed-change period, heading swing (rad), turn period.
+    turn_speed_swing: float = 0.4
+    turn_speed_period_s: tuple[float, float] = (20.0, 40.0)
+    turn_heading_rad: float = 0.25
+    turn_period_s: tuple[float, float] = (15.0, 30.0)
+    #: Passers-by (s in view) and defocus episodes (s, blur σ in px at 720 p).
+    occluder_s: tuple[float, float] = (1.0, 1.6)
+    defocus_s: tuple[float, float] = (1.5, 4.0)
+    defocus_sigma_px_720: tuple[float, float] = (8.0, 12.0)
+    #: Lighting: slow gain drift amplitude and period, cloud-shadow depth and width (1σ).
+    light_drift: float = 0.03
+    light_period_s: tuple[float, float] = (20.0, 60.0)
+    cloud_depth: float = 0.12
+    cloud_width_s: tuple[float, float] = (3.0, 8.0)
+    #: Frames of pre-drawn sensor noise cycled through.
+    noise_bank: int = 5
+
+
+SCENE = SceneParams()
+
+
+def _tripod(cfg: SimConfig, rng: np.random.Generator, n: int) -> tuple[CameraPath, list[tuple[float, float, float]]]:
+    """Phase 1: a fixed camera and one tree straight ahead."""
+    p = SCENE
+    focal = p.tripod_focal_frac * cfg.width
+    crown_px = p.tripod_crown_frac * cfg.height * rng.uniform(*p.tripod_crown_scale)
+    horizon = p.tripod_ground_y_frac * cfg.height - focal * p.tripod_camera_height_m / p.tripod_depth_m
+    cam = CameraPath(np.zeros(n), np.zeros(n), np.zeros(n), focal, horizon)
+    return cam, [(0.0, p.tripod_depth_m, crown_px)]
+
+
+def _vehicle_path(cfg: SimConfig, rng: np.random.Generator, t_rel: np.ndarray, fps: float) -> CameraPath:
+    """Phase 2: a camera looking sideways from a vehicle (straight, or turning for vehicle-turns)."""
+    p = SCENE
     speed = float(cfg.resolved("vehicle_speed_mps"))  # type: ignore[arg-type]
-    species_pool = list(cfg.resolved("species"))  # type: ignore[arg-type]
-    n_view = int(cfg.resolved("n_trees"))  # type: ignore[arg-type]
-
-    if cfg.preset == "phase1":
-        focal = 0.9 * W
-        depth = 15.0
-        crown_px = 0.6 * H * rng.uniform(0.92, 1.08)
-        horizon = 0.93 * H - focal * 1.6 / depth
-        cam = CameraPath(np.zeros(n), np.zeros(n), np.zeros(n), focal, horizon)
-        layout = [(0.0, depth, crown_px)]
+    if cfg.preset == "vehicle-turns":
+        v = speed * (1 + p.turn_speed_swing * np.sin(2 * np.pi * t_rel / rng.uniform(*p.turn_speed_period_s)
+                                                     + rng.uniform(0, 6)))
+        heading = p.turn_heading_rad * np.sin(2 * np.pi * t_rel / rng.uniform(*p.turn_period_s) + rng.uniform(0, 6))
+        heading *= np.clip(np.sin(2 * np.pi * t_rel / 60.0) * 3, -1, 1) ** 2
     else:
-        focal = 0.8 * W
-        horizon = 0.55 * H
-        if cfg.preset == "vehicle-turns":
-            # speed changes (±40 %) and turns (heading swings of up to ±0.25 rad)
-            v = speed * (1 + 0.4 * np.sin(2 * np.pi * t_rel / rng.uniform(20, 40) + rng.uniform(0, 6)))
-            heading = 0.25 * np.sin(2 * np.pi * t_rel / rng.uniform(15, 30) + rng.uniform(0, 6))
-            heading *= np.clip(np.sin(2 * np.pi * t_rel / 60.0) * 3, -1, 1) ** 2
-        else:
-            v = np.full(n, speed)
-            heading = np.zeros(n)
-        dx = v * np.cos(heading) / fps
-        dz = v * np.sin(heading) / fps
-        x = np.concatenate([[0.0], np.cumsum(dx)[:-1]])
-        z = np.concatenate([[0.0], np.cumsum(dz)[:-1]])
-        cam = CameraPath(x, z, heading, focal, horizon)
-        depth_lo, depth_hi = 16.0, 45.0
-        mean_depth = (depth_lo + depth_hi) / 2
-        view_m = W * mean_depth / focal
-        spacing = view_m / n_view
-        x0, x1 = x.min() - view_m, x.max() + view_m
-        base = np.arange(x0, x1, spacing)
-        positions = base + rng.uniform(-0.3, 0.3, base.size) * spacing
-        layout = []
-        for px in positions:
-            d = rng.uniform(depth_lo, depth_hi)
-            crown_m = rng.uniform(3.5, 7.0)
-            layout.append((float(px), float(d), float(min(focal * crown_m / d, 0.62 * H))))
+        v = np.full(t_rel.size, speed)
+        heading = np.zeros(t_rel.size)
+    x = np.concatenate([[0.0], np.cumsum(v * np.cos(heading) / fps)[:-1]])
+    z = np.concatenate([[0.0], np.cumsum(v * np.sin(heading) / fps)[:-1]])
+    return CameraPath(x, z, heading, p.vehicle_focal_frac * cfg.width, p.vehicle_horizon_frac * cfg.height)
 
-    n_trees = len(layout)
-    mean_u = float(np.mean(syn.at(t_abs)))
+
+def _roadside(cfg: SimConfig, rng: np.random.Generator, cam: CameraPath) -> list[tuple[float, float, float]]:
+    """Trees along the road: (x m, depth m, crown px), spaced so ``n_trees`` are in view."""
+    p = SCENE
+    n_view = int(cfg.resolved("n_trees"))  # type: ignore[arg-type]
+    lo, hi = p.vehicle_depth_m
+    view_m = cfg.width * (lo + hi) / 2 / cam.focal_px
+    spacing = view_m / n_view
+    base = np.arange(cam.x_m.min() - view_m, cam.x_m.max() + view_m, spacing)
+    positions = base + rng.uniform(-p.spacing_jitter, p.spacing_jitter, base.size) * spacing
+    layout = []
+    for px in positions:
+        d = rng.uniform(lo, hi)
+        crown_m = rng.uniform(*p.vehicle_crown_m)
+        crown_px = min(cam.focal_px * crown_m / d, p.vehicle_crown_cap_frac * cfg.height)
+        layout.append((float(px), float(d), float(crown_px)))
+    return layout
+
+
+def _trees(cfg: SimConfig, plan: DayPlan, syn: Synoptic, layout: list[tuple[float, float, float]],
+           t_abs: np.ndarray, fps: float) -> tuple[list[SceneTree], list[dict[str, object]]]:
+    """Each tree's species, sprite, local wind (shared + own turbulence) and motion."""
+    seed = cfg.seed
+    species_pool = list(cfg.resolved("species"))  # type: ignore[arg-type]
     u_syn = syn.at(t_abs)
-    turb = correlated_turbulence(rng_for(seed, 11, plan.index), n_trees, n, 1 / fps, mean_kmh=mean_u,
+    mean_u = float(np.mean(u_syn))
+    turb = correlated_turbulence(rng_for(seed, 11, plan.index), len(layout), t_abs.size, 1 / fps, mean_kmh=mean_u,
                                  sigma_kmh=cfg.turbulence_intensity * max(mean_u, 0.5),
                                  correlation=cfg.tree_correlation)
-    trees = []
-    specs = []
+    trees, specs = [], []
     for k, (px, depth, crown_px) in enumerate(layout):
         trng = rng_for(seed, 12, plan.index, k)
         sp = SPECIES[species_pool[int(trng.integers(0, len(species_pool)))]]
@@ -316,58 +364,90 @@ def build_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Scene, Se
         specs.append({"tree_id": k, "species": sp.name, "x_m": round(px, 4), "depth_m": round(depth, 4),
                       "crown_px": round(crown_px, 3), "f_crown_hz": sp.f_crown_hz,
                       "leaf_density": round(plan.leaf_density, 4), "mean_wind_kmh": round(float(wind.mean()), 4)})
+    return trees, specs
 
-    erng = rng_for(seed, 13, plan.index)
+
+def _quality_events(cfg: SimConfig, erng: np.random.Generator, n: int,
+                    fps: float) -> tuple[list[Occluder], list[Defocus]]:
+    """Passers-by walking across the view and defocus episodes (exercise the quality filters)."""
+    p = SCENE
+    W, H = cfg.width, cfg.height
     occluders = []
-    occ_specs = []
-    for s, e in _episodes(erng, cfg.occluders_per_min, cfg.minutes, n, fps, (1.0, 1.6)):
+    for s, e in _episodes(erng, cfg.occluders_per_min, cfg.minutes, n, fps, p.occluder_s):
         sprite = make_occluder_sprite(erng, H)
         sw = sprite.shape[1]
         leftward = bool(erng.integers(0, 2))
         speed_px = (W + sw) / (e - s) * (-1 if leftward else 1)
-        x0 = W if leftward else -sw
         top = -int(0.1 * sprite.shape[0])  # head at the top edge: head to thighs in view
-        occluders.append(Occluder(s, e, float(x0), float(speed_px), sprite, top))
-        occ_specs.append({"start_frame": s, "end_frame": e, "speed_px_per_frame": round(speed_px, 4)})
-    defocus = []
-    for s, e in _episodes(erng, cfg.defocus_per_min, cfg.minutes, n, fps, (1.5, 4.0)):
-        sigma = float(erng.uniform(8.0, 12.0) * H / 720)  # autofocus lost: a strong blur
-        defocus.append(Defocus(s, e, sigma))
-    foc_specs = [{"start_frame": d.start, "end_frame": d.end, "sigma_px": round(d.sigma_px, 4)} for d in defocus]
+        occluders.append(Occluder(s, e, float(W if leftward else -sw), float(speed_px), sprite, top))
+    defocus = [Defocus(s, e, float(erng.uniform(*p.defocus_sigma_px_720) * H / 720))  # autofocus lost
+               for s, e in _episodes(erng, cfg.defocus_per_min, cfg.minutes, n, fps, p.defocus_s)]
+    return occluders, defocus
 
-    # lighting: slow drift plus passing cloud shadows
-    lrng = rng_for(seed, 14, plan.index)
-    gain = 1.0 + 0.03 * np.sin(2 * np.pi * t_rel / lrng.uniform(20, 60) + lrng.uniform(0, 6))
+
+def _lighting(cfg: SimConfig, lrng: np.random.Generator, t_rel: np.ndarray) -> np.ndarray:
+    """Per-frame brightness gain: a slow drift plus passing cloud shadows."""
+    p = SCENE
+    gain = 1.0 + p.light_drift * np.sin(2 * np.pi * t_rel / lrng.uniform(*p.light_period_s) + lrng.uniform(0, 6))
     for _ in range(int(lrng.poisson(cfg.minutes))):
         c = lrng.uniform(0, t_rel[-1] + 1e-9)
-        gain -= 0.12 * np.exp(-0.5 * ((t_rel - c) / lrng.uniform(3, 8)) ** 2)
-    noise = None
-    if cfg.noise_sigma > 0:
-        nrng = rng_for(seed, 15, plan.index)
-        bank = nrng.normal(0, cfg.noise_sigma, (5, H, W, 3))
-        noise = np.stack([np.clip(bank, 0, 255), np.clip(-bank, 0, 255)], axis=1).round().astype(np.uint8)
-    background = Background(rng_for(seed, 16, plan.index), W, H, horizon)
-    scene = Scene(W, H, fps, n, cam, trees, background, gain, occluders, defocus, noise, plan.start_utc)
-    name = plan.start_utc.strftime("%Y%m%dT%H%M%SZ")
-    spec = SessionSpec(name + ".mp4", plan.start_utc.isoformat().replace("+00:00", "Z"), n, fps, specs,
-                       occ_specs, foc_specs)
+        gain -= p.cloud_depth * np.exp(-0.5 * ((t_rel - c) / lrng.uniform(*p.cloud_width_s)) ** 2)
+    return gain
+
+
+def _noise_bank(cfg: SimConfig, nrng: np.random.Generator) -> np.ndarray | None:
+    """Pre-drawn sensor noise frames as (positive, negative) uint8 parts, or None."""
+    if cfg.noise_sigma <= 0:
+        return None
+    bank = nrng.normal(0, cfg.noise_sigma, (SCENE.noise_bank, cfg.height, cfg.width, 3))
+    return np.stack([np.clip(bank, 0, 255), np.clip(-bank, 0, 255)], axis=1).round().astype(np.uint8)
+
+
+def build_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Scene, SessionSpec]:
+    """Build the scene of one recording session (no rendering yet)."""
+    seed = cfg.seed
+    fps = float(cfg.resolved("fps"))  # type: ignore[arg-type]
+    n = int(round(cfg.minutes * 60 * fps))
+    rng = rng_for(seed, 10, plan.index)
+    t_rel = np.arange(n) / fps
+    if cfg.preset == "phase1":
+        cam, layout = _tripod(cfg, rng, n)
+    else:
+        cam = _vehicle_path(cfg, rng, t_rel, fps)
+        layout = _roadside(cfg, rng, cam)
+    trees, specs = _trees(cfg, plan, syn, layout, plan.start_utc.value / 1e9 + t_rel, fps)
+    occluders, defocus = _quality_events(cfg, rng_for(seed, 13, plan.index), n, fps)
+    gain = _lighting(cfg, rng_for(seed, 14, plan.index), t_rel)
+    noise = _noise_bank(cfg, rng_for(seed, 15, plan.index))
+    background = Background(rng_for(seed, 16, plan.index), cfg.width, cfg.height, cam.horizon_y)
+    scene = Scene(cfg.width, cfg.height, fps, n, cam, trees, background, gain, occluders, defocus, noise,
+                  plan.start_utc)
+    spec = SessionSpec(
+        plan.start_utc.strftime("%Y%m%dT%H%M%SZ") + ".mp4", iso_utc(plan.start_utc), n, fps, specs,
+        [{"start_frame": o.start, "end_frame": o.end, "speed_px_per_frame": round(o.speed_px, 4)} for o in occluders],
+        [{"start_frame": d.start, "end_frame": d.end, "sigma_px": round(d.sigma_px, 4)} for d in defocus])
     return scene, spec
 
 
-def window_truth(truth: pd.DataFrame, fps: float, n_frames: int, *, clip_s: float = CLIP_S,
-                 stride_s: float = STRIDE_S, min_visible: float = 0.5) -> pd.DataFrame:
-    """True mean local wind per window (over frames in [start, start + clip) and trees in view)."""
+def window_truth(truth: pd.DataFrame, fps: float, n_frames: int, *, clip: ClipSpec | None = None,
+                 min_visible: float = 0.5) -> pd.DataFrame:
+    """True mean local wind per window of ``clip`` (over the frames the window spans and the
+    trees at least ``min_visible`` in view), km/h.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``start_s``, ``mid_s`` (window start and label time, s from the first frame) and
+        ``true_wind_kmh`` (NaN where no tree is in view), one row per window.
+    """
+    clip = clip or ClipSpec()
     usable = truth[truth["visible_frac"] >= min_visible]
-    per_frame = usable.groupby("frame")["wind_kmh"].mean()
-    values = per_frame.reindex(np.arange(n_frames)).to_numpy()
-    dur = n_frames / fps
-    starts = np.arange(0.0, dur - clip_s + 1e-9, stride_s)
-    rows = []
-    for s in starts:
-        a, b = int(round(s * fps)), int(round((s + clip_s) * fps))
-        seg = values[a:b]
-        rows.append((s, s + clip_s / 2, float(np.nanmean(seg)) if np.isfinite(seg).any() else np.nan))
-    return pd.DataFrame(rows, columns=["start_s", "mid_s", "true_wind_kmh"])
+    values = usable.groupby("frame")["wind_kmh"].mean().reindex(np.arange(n_frames)).to_numpy()
+    ranges = clip.frame_ranges(n_frames, fps)
+    means = [float(np.nanmean(values[a:b])) if np.isfinite(values[a:b]).any() else np.nan for a, b in ranges]
+    starts = clip.window_starts(n_frames / fps)
+    return pd.DataFrame({"start_s": starts, "mid_s": starts + clip.t_mid_offset_s,
+                         "true_wind_kmh": np.asarray(means, float)})
 
 
 def _metrics(label: np.ndarray, truth: np.ndarray) -> dict[str, object]:
@@ -386,25 +466,32 @@ def _metrics(label: np.ndarray, truth: np.ndarray) -> dict[str, object]:
     return out
 
 
-def compute_floor(windows: pd.DataFrame, hourly: WindSeries, ten_min: WindSeries) -> dict[str, object]:
+def compute_floor(windows: pd.DataFrame, hourly: WindSeries, ten_min: WindSeries, *,
+                  clip: ClipSpec | None = None) -> dict[str, object]:
     """MAE/RMSE between station labels (interpolated at window middles) and the true window
-    means, raw and after the best linear fit of the truth on the label."""
+    means, raw and after the best linear fit of the truth on the label.
+
+    ``windows`` comes from :func:`window_truth` (plus ``mid_utc``) for the same ``clip``."""
+    clip = clip or ClipSpec()
     mid = pd.DatetimeIndex(windows["mid_utc"])
     truth = windows["true_wind_kmh"].to_numpy(float)
-    return {"clip_s": CLIP_S, "stride_s": STRIDE_S, "n_windows": len(windows),
+    return {"clip_s": clip.clip_s, "stride_s": clip.stride_s, "n_windows": len(windows),
             "hourly": _metrics(hourly.at(mid), truth), "ten_minute": _metrics(ten_min.at(mid), truth)}
 
 
-def _atomic_json(path: Path, obj: object) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+def write_truth(path: str | Path, truth: pd.DataFrame) -> Path:
+    """Write a truth table as gzip-compressed CSV (deterministic bytes: no time or name in
+    the gzip header; floats in shortest round-trip form), atomically."""
+    text = truth.to_csv(index=False, lineterminator="\n")
+    return write_bytes_atomic(path, gzip.compress(text.encode("utf-8"), compresslevel=6, mtime=0))
 
 
-def _atomic_parquet(path: Path, frame: pd.DataFrame) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    frame.to_parquet(tmp, index=False, engine="pyarrow", compression="zstd")
-    os.replace(tmp, path)
+def read_truth(path: str | Path) -> pd.DataFrame:
+    """Read a truth table written by :func:`write_truth` (``time_utc`` as UTC timestamps)."""
+    table = pd.read_csv(path, compression="gzip")
+    if "time_utc" in table.columns:
+        table["time_utc"] = pd.to_datetime(table["time_utc"], utc=True, format="ISO8601")
+    return table
 
 
 @dataclass(frozen=True)
@@ -426,13 +513,57 @@ def campaign(cfg: SimConfig) -> tuple[list[DayPlan], Synoptic, float]:
     return plans, Synoptic(cfg, plans, first, last), lst_offset_from_coords(cfg.station.lat, cfg.station.lon)
 
 
+#: What a run writes in its output folder (and what ``overwrite`` removes); YOLO export likewise.
+_SIM_ENTRIES = ("videos", "station", "truth", "floor.json", "scene.json", ".windcam-sim.json")
+_YOLO_ENTRIES = ("images", "labels", "data.yaml", ".windcam-sim.json")
+
+
+def _run_digest(cfg: SimConfig) -> str:
+    doc = {"config": cfg.model_dump(mode="json"), "windcam_version": __version__}
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
+
+def _prepare_folder(folder: Path, entries: tuple[str, ...], digest: str, *, overwrite: bool, what: str) -> None:
+    """Make ``folder`` ready for this run: new, empty, an interrupted or finished run of the
+    same config (redone from scratch), or — with ``overwrite`` — any earlier run of ours.
+    Anything else is refused, so results of two runs are never mixed."""
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(f"{folder}: is a file, not a folder; choose another {what} folder")
+    present = sorted(p.name for p in folder.iterdir()) if folder.is_dir() else []
+    if present:
+        marker = folder / ".windcam-sim.json"
+        same = marker.is_file() and json.loads(marker.read_text() or "{}").get("run_sha256") == digest
+        ours = set(present) <= set(entries)
+        if not ours:
+            raise ConfigError(f"{folder}: not empty and not a windcam sim {what} (holds {', '.join(present[:5])}); "
+                              "choose an empty or new folder")
+        if not (same or overwrite):
+            raise ConfigError(f"{folder}: holds the {what} of another simulation; choose another folder, or "
+                              "replace it (overwrite)", settings=("overwrite",))
+        for name in present:
+            target = folder / name
+            shutil.rmtree(target) if target.is_dir() else target.unlink()
+    folder.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(folder / ".windcam-sim.json", {"run_sha256": digest})
+
+
 def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None = None,
-            yolo_every_s: float = 2.0, preview: str | Path | None = None,
+            yolo_every_s: float = 2.0, preview: str | Path | None = None, overwrite: bool = False,
             progress: Progress | None = None) -> SimResult:
-    """Simulate a campaign into ``out`` (see the module docstring for the layout)."""
+    """Simulate a campaign into ``out`` (see the module docstring for the layout).
+
+    ``out`` (and ``export_yolo``) must be new, empty, or hold a run of the same config
+    (which is redone); ``overwrite=True`` replaces an earlier run of another config.
+    """
     from windcam.weather.readers import read_station_files
 
     out = Path(out)
+    if preview is not None:
+        check_image_path(preview, what="preview")
+    digest = _run_digest(cfg)
+    _prepare_folder(out, _SIM_ENTRIES, digest, overwrite=overwrite, what="output")
+    if export_yolo:
+        _prepare_folder(Path(export_yolo), _YOLO_ENTRIES, digest, overwrite=overwrite, what="YOLO export")
     for sub in ("videos", "station", "truth"):
         (out / sub).mkdir(parents=True, exist_ok=True)
     plans, syn, offset_h = campaign(cfg)
@@ -446,7 +577,7 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
     hourly_read = read_station_files(station_files)  # labels as a user's reader sees them
     ten_read = read_station_files([out / "station" / "wind_10min.csv"])
 
-    yolo = _YoloExport(Path(export_yolo), plans) if export_yolo else None
+    yolo = _YoloExport(Path(export_yolo), plans, cfg.split) if export_yolo else None
     previews: list[tuple[np.ndarray, pd.DataFrame]] = []
     videos, truths, sessions, windows = [], [], [], []
     total = sum(int(round(cfg.minutes * 60 * float(cfg.resolved("fps")))) for _ in plans)  # type: ignore[arg-type]
@@ -470,10 +601,10 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
                     previews.append((frame.copy(), _frame_rows(by_frame, i)))
                 done += 1
                 if progress and (i % 30 == 0 or i == scene.n_frames - 1):
-                    progress(spec.video, done, total)
-        truth_path = out / "truth" / (video_path.stem + ".parquet")
-        _atomic_parquet(truth_path, truth)
-        w = window_truth(truth, scene.fps, scene.n_frames)
+                    progress(ProgressUpdate(spec.video, done, total))
+        truth_path = out / "truth" / (video_path.stem + ".csv.gz")
+        write_truth(truth_path, truth)
+        w = window_truth(truth, scene.fps, scene.n_frames, clip=cfg.clip)
         w.insert(0, "video", spec.video)
         w["mid_utc"] = plan.start_utc + pd.to_timedelta(w["mid_s"], unit="s")
         windows.append(w)
@@ -484,9 +615,9 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
                                          "leaf_density": round(plan.leaf_density, 4)})
         logger.info("%s: %d frames, %d trees", spec.video, scene.n_frames, len(scene.trees))
     all_windows = pd.concat(windows, ignore_index=True)
-    floor = compute_floor(all_windows, hourly_read, ten_read)
-    _atomic_json(out / "floor.json", floor)
-    _atomic_json(out / "scene.json", {
+    floor = compute_floor(all_windows, hourly_read, ten_read, clip=cfg.clip)
+    write_json_atomic(out / "floor.json", floor)
+    write_json_atomic(out / "scene.json", {
         "windcam_version": __version__, "seed": cfg.seed, "config": cfg.model_dump(mode="json"),
         "station_lst_offset_h": offset_h, "sessions": sessions,
         "station_files": [p.name for p in station_files]})
@@ -505,20 +636,21 @@ def _frame_rows(by_frame: object, i: int) -> pd.DataFrame:
 
 
 class _YoloExport:
-    """Frames as JPEG plus YOLO labels (class 0 ``tree``), split by recording day."""
+    """Frames as JPEG plus YOLO labels (class 0 ``tree``), split by recording day with the
+    dataset build's own :func:`~windcam.clips.split_days`: the detector trains on the
+    dataset's train days, validates on its val days, and its test days go to
+    ``images/test`` only, so no wind-model test day is ever seen by the detector."""
 
-    def __init__(self, root: Path, plans: list[DayPlan]) -> None:
+    def __init__(self, root: Path, plans: list[DayPlan], split: tuple[float, float, float]) -> None:
         self.root = root
-        n = len(plans)
-        n_val = max(1, round(0.2 * n)) if n >= 2 else 0
-        self.val_days = {p.index for p in plans[n - n_val:]}
-        self.count = {"train": 0, "val": 0}
-        for split in ("train", "val"):
-            (root / "images" / split).mkdir(parents=True, exist_ok=True)
-            (root / "labels" / split).mkdir(parents=True, exist_ok=True)
+        self.split_of = split_days([p.start_utc.strftime("%Y-%m-%d") for p in plans], split)
+        self.count = dict.fromkeys(SPLITS, 0)
+        for name in SPLITS:
+            (root / "images" / name).mkdir(parents=True, exist_ok=True)
+            (root / "labels" / name).mkdir(parents=True, exist_ok=True)
 
     def add(self, plan: DayPlan, video: str, i: int, frame: np.ndarray, rows: pd.DataFrame) -> None:
-        split = "val" if plan.index in self.val_days else "train"
+        split = self.split_of[plan.start_utc.strftime("%Y-%m-%d")]
         h, w = frame.shape[:2]
         stem = f"{Path(video).stem}_{i:06d}"
         lines = []
@@ -529,18 +661,16 @@ class _YoloExport:
             if x2 - x1 < 4 or y2 - y1 < 4:
                 continue
             lines.append(f"0 {(x1 + x2) / 2 / w:.6f} {(y1 + y2) / 2 / h:.6f} {(x2 - x1) / w:.6f} {(y2 - y1) / h:.6f}")
-        cv2.imwrite(str(self.root / "images" / split / f"{stem}.jpg"), cv2.cvtColor(frame, cv2.COLOR_RGB2BGR),
-                    [cv2.IMWRITE_JPEG_QUALITY, 92])
-        (self.root / "labels" / split / f"{stem}.txt").write_text("\n".join(lines) + ("\n" if lines else ""))
+        ok, jpg = cv2.imencode(".jpg", cv2.cvtColor(frame, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 92])
+        write_bytes_atomic(self.root / "images" / split / f"{stem}.jpg", jpg.tobytes())
+        write_text_atomic(self.root / "labels" / split / f"{stem}.txt", "\n".join(lines) + ("\n" if lines else ""))
         self.count[split] += 1
 
     def finish(self) -> None:
-        if self.count["val"] == 0:  # a one-day run: validate on the training frames
-            val = "images/train"
-        else:
-            val = "images/val"
-        text = (f"path: {self.root.resolve()}\ntrain: images/train\nval: {val}\nnames:\n  0: tree\n")
-        (self.root / "data.yaml").write_text(text)
+        """Write ``data.yaml`` (paths relative to it, so the folder can be moved)."""
+        val = "images/val" if self.count["val"] else "images/train"  # too few days for a val day
+        text = f"train: images/train\nval: {val}\ntest: images/test\nnames:\n  0: tree\n"
+        write_text_atomic(self.root / "data.yaml", text)
 
 
 def _write_preview(path: Path, previews: list[tuple[np.ndarray, pd.DataFrame]], windows: pd.DataFrame,
@@ -576,7 +706,8 @@ def _write_preview(path: Path, previews: list[tuple[np.ndarray, pd.DataFrame]], 
     ax.grid(alpha=0.3)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp)
-    plt.close(fig)
-    os.replace(tmp, path)
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or "png")
+    finally:
+        plt.close(fig)

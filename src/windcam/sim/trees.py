@@ -199,135 +199,181 @@ def _in_crown(shape: str, dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
     return dx**2 + dy**2 <= 1.0
 
 
-def make_sprite(rng: np.random.Generator, species: Species, *, crown_px: float, leaf_density: float,
-                coarse: int = 4) -> TreeSprite:
-    """Draw a tree (trunk, branches, textured foliage of many small leaves) as an RGBA sprite."""
+@dataclass(frozen=True)
+class _Frame:
+    """Where a sprite's parts sit (sprite pixels)."""
+
+    w: int
+    h: int
+    cx: float
+    base_y: float
+    crown_w: float
+    crown_h: float
+    trunk_h: float
+
+    @property
+    def crown_top(self) -> float:
+        return self.base_y - self.trunk_h - self.crown_h
+
+    @property
+    def crown_cy(self) -> float:
+        return self.crown_top + self.crown_h / 2.0
+
+
+def _sprite_frame(species: Species, crown_px: float, coarse: int) -> _Frame:
+    """Sprite size (a multiple of ``coarse``, with a margin for motion) and the tree's anchor points."""
     s = crown_px / REF_CROWN_PX
-    crown_h = crown_px
     crown_w = crown_px * species.crown_aspect
     trunk_h = crown_px * species.trunk_frac
     margin = int(math.ceil(60 * s)) + 8
     w = int(math.ceil(crown_w + 2 * margin))
-    h = int(math.ceil(crown_h + trunk_h + 2 * margin))
+    h = int(math.ceil(crown_px + trunk_h + 2 * margin))
     w += (-w) % coarse
     h += (-h) % coarse
-    img = np.zeros((h, w, 3), np.uint8)
-    alpha = np.zeros((h, w), np.uint8)
-    cx = w / 2.0
-    base_y = h - margin
-    crown_top = base_y - trunk_h - crown_h
-    crown_cy = crown_top + crown_h / 2.0
+    return _Frame(w, h, w / 2.0, float(h - margin), crown_w, crown_px, trunk_h)
 
-    bark = np.array([rng.integers(70, 95), rng.integers(60, 80), rng.integers(50, 65)], float)
 
-    def line(p0, p1, thick, colour):
+class _Canvas:
+    """An RGB image and its alpha, drawn together with anti-aliased sub-pixel strokes."""
+
+    def __init__(self, w: int, h: int) -> None:
+        self.img = np.zeros((h, w, 3), np.uint8)
+        self.alpha = np.zeros((h, w), np.uint8)
+
+    def line(self, p0: tuple[float, float], p1: tuple[float, float], thick: float, colour: np.ndarray) -> None:
         a = (int(round(p0[0] * 16)), int(round(p0[1] * 16)))
         b = (int(round(p1[0] * 16)), int(round(p1[1] * 16)))
         t = max(int(round(thick)), 1)
-        cv2.line(img, a, b, tuple(int(c) for c in colour), t, cv2.LINE_AA, shift=4)
-        cv2.line(alpha, a, b, 255, t, cv2.LINE_AA, shift=4)
+        cv2.line(self.img, a, b, tuple(int(c) for c in colour), t, cv2.LINE_AA, shift=4)
+        cv2.line(self.alpha, a, b, 255, t, cv2.LINE_AA, shift=4)
 
-    # trunk
-    trunk_w = max(3.0, 0.07 * crown_px * (0.6 if species.crown_shape != "ellipse" else 1.0))
-    top = (cx, crown_cy if species.crown_shape != "cone" else crown_top + 0.1 * crown_h)
-    line((cx, base_y), top, trunk_w, bark)
+    def leaf(self, x: float, y: float, size: float, angle: float, rgb: tuple[int, int, int]) -> None:
+        centre = (int(round(x * 16)), int(round(y * 16)))
+        axes = (max(int(size * 16), 16), max(int(size * 0.55 * 16), 12))
+        cv2.ellipse(self.img, centre, axes, float(angle), 0, 360, rgb, -1, cv2.LINE_AA, shift=4)
+        cv2.ellipse(self.alpha, centre, axes, float(angle), 0, 360, 255, -1, cv2.LINE_AA, shift=4)
 
-    def inside(x0: float, y0: float, ang: float, length: float) -> tuple[float, float]:
-        """End of a branch from (x0, y0) at ``ang`` from vertical, shortened to stay in the crown."""
-        for _ in range(8):
-            x1, y1 = x0 + math.sin(ang) * length, y0 - math.cos(ang) * length
-            ux = np.array([(x1 - cx) / (crown_w / 2)])
-            uy = np.array([(y1 - crown_cy) / (crown_h / 2)])
-            if _in_crown(species.crown_shape, ux * 1.1, uy * 1.05)[0]:
-                break
-            length *= 0.8
-        return x1, y1
 
-    # main branches and their sub-branches; tips collect where leaves grow
+def _branch_end(fr: _Frame, shape: str, x0: float, y0: float, ang: float, length: float) -> tuple[float, float]:
+    """End of a branch from (x0, y0) at ``ang`` from vertical, shortened to stay in the crown."""
+    for _ in range(8):
+        x1, y1 = x0 + math.sin(ang) * length, y0 - math.cos(ang) * length
+        ux = np.array([(x1 - fr.cx) / (fr.crown_w / 2)])
+        uy = np.array([(y1 - fr.crown_cy) / (fr.crown_h / 2)])
+        if _in_crown(shape, ux * 1.1, uy * 1.05)[0]:
+            break
+        length *= 0.8
+    return x1, y1
+
+
+_Tip = tuple[float, float, int]  # x, y, main branch (−1: the leader)
+
+
+def _draw_wood(rng: np.random.Generator, species: Species, fr: _Frame,
+               canvas: _Canvas) -> tuple[list[tuple[float, float]], list[_Tip], float]:
+    """Trunk, main branches, sub-branches and twigs; returns the main-branch ends, the tips
+    where leaves grow, and the trunk width."""
+    bark = np.array([rng.integers(70, 95), rng.integers(60, 80), rng.integers(50, 65)], float)
+    shape, crown_h = species.crown_shape, fr.crown_h
+    trunk_w = max(3.0, 0.07 * crown_h * (0.6 if shape != "ellipse" else 1.0))
+    top = (fr.cx, fr.crown_cy if shape != "cone" else fr.crown_top + 0.1 * crown_h)
+    canvas.line((fr.cx, fr.base_y), top, trunk_w, bark)
     n_main = int(rng.integers(4, 8))
-    tips: list[tuple[float, float, int]] = []
+    tips: list[_Tip] = []
     mains: list[tuple[float, float]] = []
     for k in range(n_main):
         frac = 0.25 + 0.6 * (k + rng.uniform(-0.3, 0.3)) / max(n_main - 1, 1)
-        y0 = base_y - trunk_h - (1 - frac) * crown_h * (0.8 if species.crown_shape == "cone" else 0.55)
+        y0 = fr.base_y - fr.trunk_h - (1 - frac) * crown_h * (0.8 if shape == "cone" else 0.55)
         side = 1 if k % 2 == 0 else -1
-        spread_deg = (65, 100) if species.crown_shape == "cone" else (25, 65)
-        ang = math.radians(rng.uniform(*spread_deg)) * side
-        length = crown_h * rng.uniform(0.25, 0.42) * (0.7 if species.crown_shape == "narrow" else 1.0)
-        x1, y1 = inside(cx, y0, ang, length * species.crown_aspect * 1.1)
-        line((cx, y0), (x1, y1), trunk_w * 0.45, bark * 1.05)
+        ang = math.radians(rng.uniform(*((65, 100) if shape == "cone" else (25, 65)))) * side
+        length = crown_h * rng.uniform(0.25, 0.42) * (0.7 if shape == "narrow" else 1.0)
+        x1, y1 = _branch_end(fr, shape, fr.cx, y0, ang, length * species.crown_aspect * 1.1)
+        canvas.line((fr.cx, y0), (x1, y1), trunk_w * 0.45, bark * 1.05)
         mains.append((x1, y1))
         for _ in range(int(rng.integers(2, 4))):
             a2 = ang + math.radians(rng.uniform(-40, 40))
             l2 = length * rng.uniform(0.3, 0.6)
-            x2, y2 = inside(x1, y1, a2, l2)
-            line((x1, y1), (x2, y2), trunk_w * 0.22, bark * 1.1)
+            x2, y2 = _branch_end(fr, shape, x1, y1, a2, l2)
+            canvas.line((x1, y1), (x2, y2), trunk_w * 0.22, bark * 1.1)
             tips.append((x2, y2, k))
             for _ in range(int(rng.integers(2, 5))):  # twigs: the texture of a bare crown
                 a3 = a2 + math.radians(rng.uniform(-50, 50))
-                x3, y3 = inside(x2, y2, a3, l2 * rng.uniform(0.35, 0.7))
-                line((x2, y2), (x3, y3), max(trunk_w * 0.1, 1.0), bark * 1.15)
+                x3, y3 = _branch_end(fr, shape, x2, y2, a3, l2 * rng.uniform(0.35, 0.7))
+                canvas.line((x2, y2), (x3, y3), max(trunk_w * 0.1, 1.0), bark * 1.15)
                 tips.append((x3, y3, k))
         tips.append((x1, y1, k))
-    tips.append((cx, crown_top + 0.08 * crown_h, -1))
+    tips.append((fr.cx, fr.crown_top + 0.08 * crown_h, -1))
+    return mains, tips, trunk_w
 
-    # foliage: small leaves clustered around tips, kept inside the crown silhouette
-    density = max(leaf_density, species.leaf_floor)
-    n_leaves = int(species.leaves_full * density)
-    if n_leaves:
-        hue_lo, hue_hi = species.hue_range
-        tip_arr = np.array([(x, y) for x, y, _ in tips])
-        pick = rng.integers(0, len(tip_arr), n_leaves)
-        spread = 0.16 * crown_h
-        pts = tip_arr[pick] + rng.normal(0, spread, (n_leaves, 2))
-        dx = (pts[:, 0] - cx) / (crown_w / 2)
-        dy = (pts[:, 1] - crown_cy) / (crown_h / 2)
-        inside = _in_crown(species.crown_shape, dx, dy)
-        pts = pts[inside]
-        # back-to-front: leaves lower and nearer the centre are darker (self-shading)
-        order = np.argsort(pts[:, 1])
-        pts = pts[order]
-        m = len(pts)
-        hue = rng.integers(hue_lo, hue_hi, m)
-        sat = rng.integers(120, 230, m)
-        shade = np.clip((1.0 - (pts[:, 1] - crown_top) / crown_h * 0.45) * rng.uniform(0.55, 1.0, m), 0.25, 1)
-        val = (shade * 235).astype(int)
-        hsv = np.stack([hue, sat, val], axis=1).astype(np.uint8)[None]
-        rgb = cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0]
-        size = species.leaf_px * s * rng.uniform(0.6, 1.3, m)
-        angle = rng.uniform(0, 180, m)
-        for (x, y), (r, g, b), sz, an in zip(pts, rgb, size, angle, strict=True):
-            centre = (int(round(x * 16)), int(round(y * 16)))
-            axes = (max(int(sz * 16), 16), max(int(sz * 0.55 * 16), 12))
-            cv2.ellipse(img, centre, axes, float(an), 0, 360, (int(r), int(g), int(b)), -1, cv2.LINE_AA, shift=4)
-            cv2.ellipse(alpha, centre, axes, float(an), 0, 360, 255, -1, cv2.LINE_AA, shift=4)
 
-    rgba = np.dstack([img, alpha])
-    ys, xs = np.nonzero(alpha[: int(base_y - trunk_h * 0.9)])
+def _draw_foliage(rng: np.random.Generator, species: Species, fr: _Frame, canvas: _Canvas, tips: list[_Tip],
+                  leaf_density: float) -> None:
+    """Small leaves clustered around the tips, inside the crown silhouette, drawn back to
+    front; leaves lower in the crown are darker (self-shading)."""
+    n_leaves = int(species.leaves_full * max(leaf_density, species.leaf_floor))
+    if not n_leaves:
+        return
+    tip_arr = np.array([(x, y) for x, y, _ in tips])
+    pts = tip_arr[rng.integers(0, len(tip_arr), n_leaves)] + rng.normal(0, 0.16 * fr.crown_h, (n_leaves, 2))
+    inside = _in_crown(species.crown_shape, (pts[:, 0] - fr.cx) / (fr.crown_w / 2),
+                       (pts[:, 1] - fr.crown_cy) / (fr.crown_h / 2))
+    pts = pts[inside]
+    pts = pts[np.argsort(pts[:, 1])]
+    m = len(pts)
+    hue = rng.integers(*species.hue_range, m)
+    sat = rng.integers(120, 230, m)
+    shade = np.clip((1.0 - (pts[:, 1] - fr.crown_top) / fr.crown_h * 0.45) * rng.uniform(0.55, 1.0, m), 0.25, 1)
+    hsv = np.stack([hue, sat, (shade * 235).astype(int)], axis=1).astype(np.uint8)[None]
+    rgb = cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0]
+    size = species.leaf_px * (fr.crown_h / REF_CROWN_PX) * rng.uniform(0.6, 1.3, m)
+    angle = rng.uniform(0, 180, m)
+    for (x, y), (r, g, b), sz, an in zip(pts, rgb, size, angle, strict=True):
+        canvas.leaf(x, y, sz, an, (int(r), int(g), int(b)))
+
+
+def _crown_box(fr: _Frame, alpha: np.ndarray) -> tuple[int, int, int, int]:
+    """Box of everything drawn above the trunk (foliage and branches), sprite pixels."""
+    ys, xs = np.nonzero(alpha[: int(fr.base_y - fr.trunk_h * 0.9)])
     if xs.size:
-        crown_xyxy = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
-    else:
-        crown_xyxy = (int(cx - crown_w / 2), int(crown_top), int(cx + crown_w / 2), int(base_y - trunk_h))
+        return int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1
+    return (int(fr.cx - fr.crown_w / 2), int(fr.crown_top), int(fr.cx + fr.crown_w / 2),
+            int(fr.base_y - fr.trunk_h))
 
-    # motion fields on a coarse grid
-    hc, wc = h // coarse, w // coarse
+
+def _motion_fields(rng: np.random.Generator, species: Species, fr: _Frame, mains: list[tuple[float, float]],
+                   tips: list[_Tip], coarse: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sway mode shape, one Gaussian blob per main branch, and four unit-RMS flutter fields,
+    on the coarse grid."""
+    hc, wc = fr.h // coarse, fr.w // coarse
     yy, xx = np.mgrid[0:hc, 0:wc].astype(np.float32) * coarse + coarse / 2
-    height = np.clip((base_y - yy) / (crown_h + trunk_h), 0.0, 1.2)
+    height = np.clip((fr.base_y - yy) / (fr.crown_h + fr.trunk_h), 0.0, 1.2)
     sway_shape = (height**2).astype(np.float32)
+    r = 0.22 * fr.crown_h
     blobs = []
-    r = 0.22 * crown_h
     for k, (bx, by) in enumerate(mains):
         own = [(x, y) for x, y, kk in tips if kk == k]
         gx, gy = np.mean([p[0] for p in own] + [bx]), np.mean([p[1] for p in own] + [by])
         blobs.append(np.exp(-((xx - gx) ** 2 + (yy - gy) ** 2) / (2 * r * r)).astype(np.float32))
     branch_blobs = np.stack(blobs) if blobs else np.zeros((0, hc, wc), np.float32)
+    sigma = max(species.leaf_px * (fr.crown_h / REF_CROWN_PX) * 1.4 / coarse, 0.8)
     fields = []
-    sigma = max(species.leaf_px * s * 1.4 / coarse, 0.8)
     for _ in range(4):
         f = cv2.GaussianBlur(rng.standard_normal((hc, wc)).astype(np.float32), (0, 0), sigma)
         fields.append(f / max(float(f.std()), 1e-6))
-    flutter = np.stack(fields).astype(np.float32)
-    return TreeSprite(rgba, (cx, base_y), crown_xyxy, s, sway_shape, branch_blobs, flutter, coarse)
+    return sway_shape, branch_blobs, np.stack(fields).astype(np.float32)
+
+
+def make_sprite(rng: np.random.Generator, species: Species, *, crown_px: float, leaf_density: float,
+                coarse: int = 4) -> TreeSprite:
+    """Draw a tree (trunk, branches, textured foliage of many small leaves) as an RGBA sprite,
+    with the fields that bend it."""
+    fr = _sprite_frame(species, crown_px, coarse)
+    canvas = _Canvas(fr.w, fr.h)
+    mains, tips, _ = _draw_wood(rng, species, fr, canvas)
+    _draw_foliage(rng, species, fr, canvas, tips, leaf_density)
+    sway, blobs, flutter = _motion_fields(rng, species, fr, mains, tips, coarse)
+    return TreeSprite(np.dstack([canvas.img, canvas.alpha]), (fr.cx, fr.base_y), _crown_box(fr, canvas.alpha),
+                      crown_px / REF_CROWN_PX, sway, blobs, flutter, coarse)
 
 
 def displacement(sprite: TreeSprite, motion: TreeMotion, i: int) -> tuple[np.ndarray, np.ndarray]:

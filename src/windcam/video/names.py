@@ -12,7 +12,7 @@ import pandas as pd
 
 from windcam.errors import VideoError
 
-__all__ = ["PATTERNS", "parse_start_utc", "start_time_for"]
+__all__ = ["PATTERNS", "explicit_key_for", "parse_start_utc", "start_time_for", "unmatched_keys"]
 
 #: Built-in file-name patterns (the time is UTC), tried in order.
 PATTERNS: tuple[tuple[str, str, str], ...] = (
@@ -61,18 +61,37 @@ def parse_start_utc(name: str, *, pattern: str | None = None) -> pd.Timestamp:
     )
 
 
-def start_time_for(path: str | Path, *, explicit: Mapping[str, str] | None = None,
-                   pattern: str | None = None) -> pd.Timestamp:
-    """A video's UTC start: ``explicit[name or path]``, else a sidecar JSON, else its name."""
+def explicit_key_for(path: str | Path, explicit: Mapping[str, str], *, base_dir: str | Path = ".") -> str | None:
+    """The key of ``explicit`` naming ``path`` (a path as it exists from here): its file
+    name, or a path relative to ``base_dir`` (or absolute) that resolves to the same file;
+    None if no key does."""
     path = Path(path)
-    explicit = explicit or {}
-    for key in (str(path), path.name):
-        if key in explicit:
-            try:
-                ts = pd.Timestamp(explicit[key])
-            except ValueError:
-                raise VideoError(f"{path}: start time {explicit[key]!r} is not an ISO-8601 instant") from None
-            return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+    target = path.resolve()
+    for key in explicit:
+        if key == path.name or (Path(base_dir) / key).resolve() == target:
+            return key
+    return None
+
+
+def unmatched_keys(paths: list[Path], explicit: Mapping[str, str], *, base_dir: str | Path = ".") -> list[str]:
+    """Keys of ``explicit`` that name none of ``paths`` (typos a user wants to hear about)."""
+    used = {explicit_key_for(p, explicit, base_dir=base_dir) for p in paths}
+    return [k for k in explicit if k not in used]
+
+
+def start_time_for(path: str | Path, *, explicit: Mapping[str, str] | None = None,
+                   pattern: str | None = None, base_dir: str | Path = ".") -> pd.Timestamp:
+    """A video's UTC start: ``explicit[key]`` (key = its file name, or its path relative to
+    ``base_dir``), else a sidecar JSON, else its name."""
+    path = Path(path)
+    key = explicit_key_for(path, explicit or {}, base_dir=base_dir)
+    if key is not None:
+        value = (explicit or {})[key]
+        try:
+            ts = pd.Timestamp(value)
+        except ValueError:
+            raise VideoError(f"{path}: start time {value!r} is not an ISO-8601 instant") from None
+        return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
     sidecar = path.with_suffix(".json")
     if sidecar.is_file():
         try:

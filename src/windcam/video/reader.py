@@ -54,22 +54,55 @@ def probe(path: str | Path) -> VideoInfo:
                          dur, s.codec_context.name)
 
 
+def _is_8bit_yuv(fmt: av.VideoFormat) -> bool:
+    """Planar/semi-planar YUV with 8-bit luma: its first plane is the greyscale image."""
+    name = fmt.name
+    if not name.startswith(("yuv", "yuvj", "nv12", "nv21", "gray")) or name.startswith(("yuyv", "uyvy")):
+        return False
+    comps = fmt.components
+    return bool(comps) and comps[0].bits == 8 and comps[0].plane == 0 and not fmt.is_rgb
+
+
 def luma(frame: av.VideoFrame) -> np.ndarray:
-    """The greyscale image of a decoded frame, (h, w) uint8: the Y plane for YUV formats
-    (no conversion), else a conversion to ``gray``. Returns a view where possible."""
-    name = frame.format.name
-    if name.startswith(("yuv", "yuvj", "nv12", "nv21")) and "p10" not in name and "p12" not in name:
-        plane = frame.planes[0]
-        buf = np.frombuffer(plane, np.uint8)
-        return buf.reshape(plane.height, plane.line_size)[:, : plane.width]
-    return frame.to_ndarray(format="gray")
+    """The greyscale image of a decoded frame, (h, w) uint8: its 8-bit luma (Y) plane.
+
+    8-bit YUV (and ``gray``) frames give their Y plane without conversion (a view); any
+    other format (9–16-bit YUV, RGB, packed YUV …) is first converted by FFmpeg to 8-bit
+    ``yuv420p``, so every source gives the same kind of values (Y as coded, e.g. 16–235
+    for TV-range video) whatever its bit depth.
+    """
+    if not _is_8bit_yuv(frame.format):
+        try:
+            frame = frame.reformat(format="yuv420p")
+        except (ValueError, av.error.FFmpegError) as exc:
+            raise VideoError(f"cannot convert a {frame.format.name} frame to greyscale ({exc})") from None
+    plane = frame.planes[0]
+    buf = np.frombuffer(plane, np.uint8)
+    return buf.reshape(plane.height, plane.line_size)[:, : plane.width]
+
+
+def _put(q: queue.Queue[object], item: object, stop: threading.Event) -> bool:
+    """Put ``item`` unless the consumer has stopped; never blocks for long."""
+    while not stop.is_set():
+        try:
+            q.put(item, timeout=0.05)
+            return True
+        except queue.Full:
+            continue
+    return False
+
+
+#: How long the consumer waits for the decode thread to notice it stopped.
+_JOIN_TIMEOUT_S = 2.0
 
 
 def iter_frames(path: str | Path, *, threads: int = 0, prefetch: int = 0) -> Iterator[tuple[float, av.VideoFrame]]:
     """Decode the first video stream once, in presentation order (see :func:`_decode`).
 
     With ``prefetch`` > 0 a background thread decodes up to that many frames ahead, so
-    decoding (which releases the GIL) overlaps with the caller's processing.
+    decoding (which releases the GIL) overlaps with the caller's processing. However the
+    consumer stops — exhausted, an exception, KeyboardInterrupt, ``close()`` — the thread
+    is told to stop and is joined within ~2 s; it never blocks on a full queue.
     """
     if prefetch <= 0:
         yield from _decode(path, threads=threads)
@@ -81,17 +114,11 @@ def iter_frames(path: str | Path, *, threads: int = 0, prefetch: int = 0) -> Ite
     def worker() -> None:
         try:
             for item in _decode(path, threads=threads):
-                while not stop.is_set():
-                    try:
-                        q.put(item, timeout=0.1)
-                        break
-                    except queue.Full:
-                        continue
-                if stop.is_set():
+                if not _put(q, item, stop):
                     return
-            q.put(done)
+            _put(q, done, stop)
         except BaseException as exc:  # handed to the consumer
-            q.put(exc)
+            _put(q, exc, stop)
 
     thread = threading.Thread(target=worker, name=f"decode:{Path(path).name}", daemon=True)
     thread.start()
@@ -105,7 +132,9 @@ def iter_frames(path: str | Path, *, threads: int = 0, prefetch: int = 0) -> Ite
             yield item  # type: ignore[misc]
     finally:
         stop.set()
-        thread.join()
+        thread.join(timeout=_JOIN_TIMEOUT_S)
+        if thread.is_alive():  # stuck inside FFmpeg: it is a daemon and ends with the process
+            logger.warning("%s: decode thread did not stop within %.0f s", path, _JOIN_TIMEOUT_S)
 
 
 def _decode(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, av.VideoFrame]]:
@@ -130,22 +159,27 @@ def _decode(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, av.V
         s.codec_context.thread_count = threads
         tb = s.time_base or Fraction(1, 90000)
         num, den = tb.numerator, tb.denominator
-        n = 0
+        n = skipped = 0
         last = None
         try:
             for frame in c.decode(s):
                 pts = frame.pts if frame.pts is not None else frame.dts
                 if pts is None:
-                    raise VideoError(f"{path}: frame {n} has no timestamp")
+                    raise VideoError(f"{path}: frame {n + skipped} has no timestamp (pts and dts missing)")
                 t = pts * num / den
                 if last is not None and t <= last:
-                    logger.warning("%s: non-increasing timestamp at frame %d (%.6f s); skipped", path, n, t)
+                    if not skipped:
+                        logger.warning("%s: non-increasing timestamp at frame %d (%.6f s after %.6f s); such "
+                                       "frames are skipped", path, n + skipped, t, last)
+                    skipped += 1
                     continue
                 last = t
                 n += 1
                 yield t, frame
         except av.error.FFmpegError as exc:
             raise VideoError(f"{path}: decoding failed after {n} frames ({exc})") from None
+        if skipped:
+            logger.warning("%s: %d frame(s) with non-increasing timestamps skipped", path, skipped)
         if n == 0:
             raise VideoError(f"{path}: no decodable frames")
     finally:

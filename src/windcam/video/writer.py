@@ -3,7 +3,6 @@ renamed into place only when the file is complete."""
 
 from __future__ import annotations
 
-import os
 from fractions import Fraction
 from pathlib import Path
 from types import TracebackType
@@ -12,6 +11,7 @@ import av
 import cv2
 import numpy as np
 
+from windcam._io import commit_temp, temp_path_for
 from windcam.errors import VideoError
 
 __all__ = ["VideoWriter"]
@@ -23,7 +23,8 @@ class VideoWriter:
     Parameters
     ----------
     path : str or Path
-        Final file name; written as ``.<name>.part`` and renamed on :meth:`close`.
+        Final file name; written to a hidden temporary file beside it and renamed on
+        :meth:`close` (:meth:`abort`, or an exception inside ``with``, deletes it).
     width, height : int
         Frame size in pixels (even numbers, as yuv420p needs).
     fps : float
@@ -42,7 +43,7 @@ class VideoWriter:
             raise VideoError(f"{path}: frame size {width}x{height} must be even for yuv420p")
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._tmp = self.path.with_name(f".{self.path.stem}.part{self.path.suffix}")
+        self._tmp = temp_path_for(self.path)
         self.width, self.height = width, height
         rate = Fraction(fps).limit_denominator(1001)
         self._container = av.open(str(self._tmp), mode="w", format="mp4")
@@ -69,12 +70,15 @@ class VideoWriter:
         self.frames += 1
 
     def close(self) -> Path:
-        """Flush, close and move the file into place."""
-        for packet in self._stream.encode():
-            self._container.mux(packet)
-        self._container.close()
-        os.replace(self._tmp, self.path)
-        return self.path
+        """Flush, close and move the file into place (on failure the partial file is removed)."""
+        try:
+            for packet in self._stream.encode():
+                self._container.mux(packet)
+            self._container.close()
+            return commit_temp(self._tmp, self.path)
+        except BaseException:
+            self._tmp.unlink(missing_ok=True)
+            raise
 
     def abort(self) -> None:
         """Close and delete the partial file."""

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from windcam.config import StageConfig
 
@@ -34,3 +34,16 @@ class FetchConfig(StageConfig):
     backoff_s: float = Field(1.0, ge=0, le=60,
                              description="First retry delay, seconds; doubles each retry.")
     page_size: int = Field(10000, ge=1, le=10000, description="GeoMet items per page.")
+    max_months: int = Field(240, ge=1, le=2400,
+                            description="Most monthly files one fetch may request (a guard against typos "
+                                        "in the years: 1800-2100 would be 3,600 requests).")
+
+    @field_validator("base_url", "geomet_url")
+    @classmethod
+    def _http(cls, v: str) -> str:
+        import urllib.parse
+
+        parts = urllib.parse.urlsplit(v)
+        if parts.scheme not in ("http", "https") or not parts.netloc:
+            raise ValueError(f"expected an http:// or https:// address, got {v!r}")
+        return v

@@ -1,6 +1,6 @@
 """ECCC historical "bulk data" hourly CSV: every header variant, read into a WindSeries.
 
-Variants (see ``shared/data/eccc/SOURCES.md``):
+Variants (see ``tests/data/eccc/SOURCES.md``):
 
 * **V1** (before Oct 2019): a metadata block (station name, coordinates, climate id,
   legend), then ``"Date/Time","Year",…,"Data Quality",…`` (25 columns);
@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from windcam._io import write_bytes_atomic
 from windcam.errors import StationDataError
 from windcam.weather.lst import resolve_lst_offset
 from windcam.weather.series import StationInfo, WindSeries, reader_guard, sort_unique
@@ -102,6 +103,115 @@ def _is_daily(columns: list[str], source: str) -> bool:
     )
 
 
+def _find_header(text: str, source: str) -> int:
+    """Offset of the first line naming a Date/Time column (the table's header)."""
+    pos = 0
+    for _ in range(64):
+        nl = text.find("\n", pos)
+        if "Date/Time" in text[pos: nl if nl >= 0 else len(text)]:
+            return pos
+        if nl < 0:
+            break
+        pos = nl + 1
+    raise StationDataError(
+        f"{source}: not an ECCC bulk CSV: no 'Date/Time' or 'Date/Time (LST)' header "
+        "line in the first 64 lines"
+    )
+
+
+def _check_columns(columns: list[str], source: str) -> str:
+    """The date column's name, after rejecting daily files and tables without wind."""
+    if _is_daily(columns, source):
+        raise StationDataError(
+            f"{source}: this is ECCC daily data (no 'Wind Spd (km/h)' column); wind labels "
+            "need hourly data: download with timeframe=1 (e.g. `windcam weather fetch`)"
+        )
+    date_col = next((c for c in _DATE_COLUMNS if c in columns), None)
+    if date_col is None or "Wind Spd (km/h)" not in columns:
+        missing = ([] if date_col else ["Date/Time (LST)"]) + (
+            [] if "Wind Spd (km/h)" in columns else ["Wind Spd (km/h)"])
+        shown = ", ".join(columns[:12])[:200] + (", …" if len(columns) > 12 else "")
+        raise StationDataError(f"{source}: missing column(s) {', '.join(missing)}; found {shown}")
+    if len(set(columns)) != len(columns):
+        raise StationDataError(f"{source}: duplicate column names in header {columns}")
+    return date_col
+
+
+def _read_table(body: str, columns: list[str], source: str) -> dict[str, np.ndarray]:
+    """The data columns of the table as object arrays (stripped names)."""
+    usecols = [c for c in columns if c in _DATA_COLUMNS]
+    try:
+        frame = pd.read_csv(io.StringIO(body), dtype=object, keep_default_na=False, usecols=usecols,
+                            skip_blank_lines=True, engine="c")
+    except (pd.errors.ParserError, ValueError, csv.Error, IndexError) as exc:
+        raise StationDataError(f"{source}: malformed CSV table ({exc})") from None
+    if frame.empty:
+        raise StationDataError(f"{source}: the hourly table has no rows")
+    return {str(c).strip(): frame[c].to_numpy(dtype=object) for c in frame.columns}
+
+
+def _local_times(stamps_raw: np.ndarray, date_col: str, source: str) -> tuple[pd.DatetimeIndex, str]:
+    """LST timestamps of the rows and the format they were written in."""
+    stamps = np.char.strip(stamps_raw.astype(str))
+    if (stamps == "").any():
+        bad = int(np.flatnonzero(stamps == "")[0])
+        raise StationDataError(f"{source}: row {bad + 1} of the table has no {date_col!r} value")
+    fmt = "%m/%d/%Y %H:%M" if "/" in str(stamps[0]) else "%Y-%m-%d %H:%M"
+    try:
+        return pd.DatetimeIndex(pd.to_datetime(stamps, format=fmt)), fmt
+    except (ValueError, OverflowError) as exc:
+        raise StationDataError(f"{source}: cannot read {date_col!r} values as {fmt!r} ({exc})") from None
+
+
+def _station_facts(body: str, columns: list[str], meta: dict[str, str]) -> dict[str, object]:
+    """Name, climate id and coordinates: from the first data row (V2+) or the header block (V1)."""
+    lines = body.split("\n", 2)
+    first_row = dict(zip(columns, next(csv.reader([lines[1] if len(lines) > 1 else ""]), []), strict=False))
+
+    def first_value(name: str) -> str | None:
+        return first_row.get(name, "").strip() or None
+
+    lat = _float_or_none(first_value("Latitude (y)") or meta.get("Latitude"))
+    lon = _float_or_none(first_value("Longitude (x)") or meta.get("Longitude"))
+    return {"name": first_value("Station Name") or meta.get("Station Name"),
+            "climate_id": first_value("Climate ID") or meta.get("Climate Identifier"),
+            "lat": lat if lat is not None and -90 <= lat <= 90 else None,
+            "lon": lon if lon is not None and -180 <= lon <= 180 else None}
+
+
+def _wind_columns(col: dict[str, np.ndarray], n: int, source: str) -> dict[str, np.ndarray]:
+    """Speed (km/h), direction (degrees) and flag with ECCC's rules applied."""
+    blank = np.full(n, "", dtype=object)
+    raw_speed = col["Wind Spd (km/h)"]
+    speed_flag = col.get("Wind Spd Flag", blank)
+    speed = _numbers(raw_speed)
+    unparsed = np.isnan(speed) & (raw_speed != "") & ~np.isin(raw_speed, _MISSING_LIST)
+    if unparsed.any():
+        logger.warning("%s: %d wind values are not numbers (first %r); taken as missing",
+                       source, int(unparsed.sum()), raw_speed[unparsed][0])
+    speed[np.isin(speed_flag, _MISSING_LIST)] = np.nan
+    speed[~np.isfinite(speed) | (speed < 0)] = np.nan
+    if "Wind Dir (10s deg)" in col:
+        direction = _numbers(col["Wind Dir (10s deg)"]) * 10.0
+        direction[np.isin(col.get("Wind Dir Flag", blank), _MISSING_LIST)] = np.nan
+    else:
+        direction = np.full(n, np.nan)
+    direction[~((direction > 0) & (direction <= 360))] = np.nan
+    direction[~(speed > 0)] = np.nan  # calm or missing: direction undefined
+    flag = np.where(speed_flag == "", col["Flag"], speed_flag) if "Flag" in col else speed_flag
+    return {"wind_kmh": speed, "gust_kmh": np.full(n, np.nan), "dir_deg": direction, "flag": flag}
+
+
+def _variant(columns: list[str], meta: dict[str, str], date_col: str, fmt: str) -> str:
+    if "Data Quality" in columns or meta:
+        return "eccc-bulk-v1"
+    if date_col == "Date/Time":
+        return "eccc-bulk-v2-excel" if "/" in fmt else "eccc-bulk-v2"
+    if "Flag" in columns:
+        return "eccc-bulk-v4"
+    return "eccc-bulk-v3" if "Station Name" in columns else "eccc-bulk-subset"
+
+
 @reader_guard
 def parse_bulk_hourly_text(text: str, *, source: str = "<text>",
                            lst_offset_h: float | None = None) -> WindSeries:
@@ -123,125 +233,20 @@ def parse_bulk_hourly_text(text: str, *, source: str = "<text>",
         Not an hourly bulk file (daily files get a message of their own), unreadable
         dates, or no way to know the LST offset.
     """
-    # the table starts at the first line naming a Date/Time column
-    head_end = -1
-    pos = 0
-    for _ in range(64):
-        nl = text.find("\n", pos)
-        line = text[pos: nl if nl >= 0 else len(text)]
-        if "Date/Time" in line:
-            head_end = pos
-            break
-        if nl < 0:
-            break
-        pos = nl + 1
-    if head_end < 0:
-        raise StationDataError(
-            f"{source}: not an ECCC bulk CSV: no 'Date/Time' or 'Date/Time (LST)' header "
-            "line in the first 64 lines"
-        )
+    head_end = _find_header(text, source)
     meta = _metadata_block(text[:head_end].splitlines()) if head_end else {}
     nl = text.find("\n", head_end)
-    header_line = text[head_end: nl if nl >= 0 else len(text)]
-    columns = [c.strip() for c in next(csv.reader([header_line]), [])]
-    if _is_daily(columns, source):
-        raise StationDataError(
-            f"{source}: this is ECCC daily data (no 'Wind Spd (km/h)' column); wind labels "
-            "need hourly data: download with timeframe=1 (e.g. `windcam weather fetch`)"
-        )
-    date_col = next((c for c in _DATE_COLUMNS if c in columns), None)
-    if date_col is None or "Wind Spd (km/h)" not in columns:
-        missing = ([] if date_col else ["Date/Time (LST)"]) + (
-            [] if "Wind Spd (km/h)" in columns else ["Wind Spd (km/h)"])
-        shown = ", ".join(columns[:12])[:200] + (", …" if len(columns) > 12 else "")
-        raise StationDataError(f"{source}: missing column(s) {', '.join(missing)}; found {shown}")
-    if len(set(columns)) != len(columns):
-        raise StationDataError(f"{source}: duplicate column names in header {columns}")
-    usecols = [c for c in columns if c in _DATA_COLUMNS]
+    columns = [c.strip() for c in next(csv.reader([text[head_end: nl if nl >= 0 else len(text)]]), [])]
+    date_col = _check_columns(columns, source)
     body = text[head_end:]
-    try:
-        frame = pd.read_csv(io.StringIO(body), dtype=object, keep_default_na=False, usecols=usecols,
-                            skip_blank_lines=True, engine="c")
-    except (pd.errors.ParserError, ValueError, csv.Error, IndexError) as exc:
-        raise StationDataError(f"{source}: malformed CSV table ({exc})") from None
-    if frame.empty:
-        raise StationDataError(f"{source}: the hourly table has no rows")
-    frame.columns = [str(c).strip() for c in frame.columns]
-    col = {c: frame[c].to_numpy(dtype=object) for c in frame.columns}
-
-    stamps = np.char.strip(col[date_col].astype(str))
-    if (stamps == "").any():
-        bad = int(np.flatnonzero(stamps == "")[0])
-        raise StationDataError(f"{source}: row {bad + 1} of the table has no {date_col!r} value")
-    first = str(stamps[0])
-    fmt = "%m/%d/%Y %H:%M" if "/" in first else "%Y-%m-%d %H:%M"
-    try:
-        local = pd.DatetimeIndex(pd.to_datetime(stamps, format=fmt))
-    except (ValueError, OverflowError) as exc:
-        raise StationDataError(f"{source}: cannot read {date_col!r} values as {fmt!r} ({exc})") from None
-
-    # station metadata: the first data row (V2+) or the header block (V1)
-    lines = body.split("\n", 2)
-    first_row = dict(zip(columns, next(csv.reader([lines[1] if len(lines) > 1 else ""]), []), strict=False))
-
-    def first_value(name: str) -> str | None:
-        return first_row.get(name, "").strip() or None
-
-    lat = _float_or_none(first_value("Latitude (y)") or meta.get("Latitude"))
-    lon = _float_or_none(first_value("Longitude (x)") or meta.get("Longitude"))
-    if lat is not None and not -90 <= lat <= 90:
-        lat = None
-    if lon is not None and not -180 <= lon <= 180:
-        lon = None
-    name = first_value("Station Name") or meta.get("Station Name")
-    climate_id = first_value("Climate ID") or meta.get("Climate Identifier")
-    offset_h = resolve_lst_offset(lst_offset_h, lat, lon, source=source)
-
+    col = _read_table(body, columns, source)
+    local, fmt = _local_times(col[date_col], date_col, source)
+    facts = _station_facts(body, columns, meta)
+    offset_h = resolve_lst_offset(lst_offset_h, facts["lat"], facts["lon"], source=source)  # type: ignore[arg-type]
     index = (local - pd.Timedelta(hours=offset_h)).tz_localize("UTC").as_unit("ns").rename("time_utc")
-
-    n = len(frame)
-    blank = np.full(n, "", dtype=object)
-    raw_speed = col["Wind Spd (km/h)"]
-    speed_flag = col.get("Wind Spd Flag", blank)
-    speed = _numbers(raw_speed)
-    unparsed = np.isnan(speed) & (raw_speed != "") & ~np.isin(raw_speed, _MISSING_LIST)
-    if unparsed.any():
-        logger.warning("%s: %d wind values are not numbers (first %r); taken as missing",
-                       source, int(unparsed.sum()), raw_speed[unparsed][0])
-    speed[np.isin(speed_flag, _MISSING_LIST)] = np.nan
-    speed[~np.isfinite(speed) | (speed < 0)] = np.nan
-
-    if "Wind Dir (10s deg)" in col:
-        direction = _numbers(col["Wind Dir (10s deg)"]) * 10.0
-        direction[np.isin(col.get("Wind Dir Flag", blank), _MISSING_LIST)] = np.nan
-    else:
-        direction = np.full(n, np.nan)
-    direction[~((direction > 0) & (direction <= 360))] = np.nan
-    direction[~(speed > 0)] = np.nan  # calm or missing: direction undefined
-
-    flag = speed_flag
-    if "Flag" in col:
-        flag = np.where(flag == "", col["Flag"], flag)
-
-    data = pd.DataFrame(
-        {"wind_kmh": speed, "gust_kmh": np.full(n, np.nan), "dir_deg": direction,
-         "flag": flag},
-        index=index,
-    )
-    data = sort_unique(data, source=source)
-
-    if "Data Quality" in columns or meta:
-        variant = "eccc-bulk-v1"
-    elif date_col == "Date/Time":
-        variant = "eccc-bulk-v2-excel" if "/" in first else "eccc-bulk-v2"
-    elif "Flag" in columns:
-        variant = "eccc-bulk-v4"
-    elif "Station Name" in columns:
-        variant = "eccc-bulk-v3"
-    else:
-        variant = "eccc-bulk-subset"
-    station = StationInfo(name=name, climate_id=climate_id, lat=lat, lon=lon,
-                          lst_offset_h=offset_h, source_format=variant, files=(source,))
+    data = sort_unique(pd.DataFrame(_wind_columns(col, len(index), source), index=index), source=source)
+    variant = _variant(columns, meta, date_col, fmt)
+    station = StationInfo(lst_offset_h=offset_h, source_format=variant, files=(source,), **facts)  # type: ignore[arg-type]
     logger.debug("%s: %s, %d rows, LST offset %+g h", source, variant, len(data), offset_h)
     return WindSeries(data=data, station=station, cadence=pd.Timedelta(hours=1))
 
@@ -295,8 +300,5 @@ def write_bulk_hourly_v4(series: WindSeries, path: str | Path) -> Path:
     frame = pd.DataFrame(cols, columns=list(V4_COLUMNS))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
     body = frame.to_csv(index=False, quoting=csv.QUOTE_ALL, lineterminator="\r\n")
-    tmp.write_bytes(body.encode("utf-8-sig"))
-    os.replace(tmp, path)
-    return path
+    return write_bytes_atomic(path, body.encode("utf-8-sig"))

@@ -16,7 +16,6 @@ import datetime as dt
 import http.client
 import json
 import logging
-import os
 import socket
 import time
 import urllib.error
@@ -27,7 +26,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from windcam.errors import FetchError, StationDataError
+from windcam._io import write_bytes_atomic
+from windcam.errors import ConfigError, FetchError, StationDataError
+from windcam.progress import Progress, ProgressUpdate
 from windcam.weather.config import FetchConfig
 from windcam.weather.eccc import decode_bytes, parse_bulk_hourly_text
 from windcam.weather.geomet import parse_geojson
@@ -43,7 +44,6 @@ __all__ = [
     "months_between",
 ]
 
-Progress = Callable[[str, int, int], None]
 USER_AGENT = "windcam (visual anemometry; +station-data fetcher)"
 
 
@@ -54,7 +54,8 @@ class _Retryable(Exception):
 def months_between(start: dt.date, end: dt.date) -> list[tuple[int, int]]:
     """(year, month) pairs covering ``start``..``end`` inclusive."""
     if end < start:
-        raise FetchError(f"--end {end} is before --start {start}")
+        raise ConfigError(f"the period ends (end) on {end}, before it starts (start) on {start}",
+                          settings=("end", "start"))
     out = []
     y, m = start.year, start.month
     while (y, m) <= (end.year, end.month):
@@ -67,7 +68,8 @@ def bulk_hourly_url(base_url: str, *, year: int, month: int, climate_id: str | N
                     station_id: str | int | None = None) -> str:
     """The ECCC bulk-download URL of one month of hourly data for a station."""
     if (climate_id is None) == (station_id is None):
-        raise FetchError("give exactly one of --climate-id or --station-id")
+        raise ConfigError("give exactly one station key: a climate id (climate_id) or a station id (station_id)",
+                          settings=("climate_id", "station_id"))
     params: dict[str, str | int] = {"format": "csv"}
     if climate_id is not None:
         params["climate_id"] = climate_id
@@ -135,12 +137,7 @@ def download(url: str, *, config: FetchConfig, validate: Callable[[bytes], None]
 
 def _atomic_write(path: Path, body: bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.part")
-    try:
-        tmp.write_bytes(body)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    write_bytes_atomic(path, body)
 
 
 def _validate_bulk(body: bytes, *, source: str, year: int, month: int) -> None:
@@ -186,6 +183,10 @@ def fetch_bulk_hourly(out_dir: str | Path, *, start: dt.date, end: dt.date,
     config = config or FetchConfig()
     key = climate_id if climate_id is not None else f"stn{station_id}"
     months = months_between(start, end)
+    if len(months) > config.max_months:
+        raise ConfigError(f"the period {start} .. {end} spans {len(months)} months, more than the {config.max_months} "
+                          "one fetch may request (max_months); check the years, or fetch in parts",
+                          settings=("start", "end"))
     out_dir = Path(out_dir)
     paths = []
     for k, (year, month) in enumerate(months):
@@ -203,7 +204,7 @@ def fetch_bulk_hourly(out_dir: str | Path, *, start: dt.date, end: dt.date,
             _atomic_write(path, download(url, config=config, validate=validate))
         paths.append(path)
         if progress:
-            progress(path.name, k + 1, len(months))
+            progress(ProgressUpdate(path.name, k + 1, len(months)))
     return paths
 
 
@@ -251,7 +252,7 @@ def fetch_geomet_hourly(out_dir: str | Path, *, climate_id: str, start: dt.date,
         paths.append(path)
         page += 1
         if progress:
-            progress(path.name, page, 0)
+            progress(ProgressUpdate(path.name, page, None))
         if n < config.page_size:
             break
     return paths

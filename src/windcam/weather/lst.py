@@ -33,13 +33,11 @@ def lst_offset_from_coords(lat: float, lon: float) -> float:
     name = _finder().timezone_at(lng=float(lon), lat=float(lat))
     if name is None:
         raise StationDataError(f"no time zone found at lat={lat}, lon={lon}")
-    zone = ZoneInfo(name)
-    offsets = []
-    for month in (1, 7):
-        moment = dt.datetime(2021, month, 15, 12, tzinfo=zone)
-        offsets.append((moment.utcoffset() - moment.dst()).total_seconds() / 3600.0)  # type: ignore[operator]
-    logger.debug("time zone at (%s, %s) is %s, standard offset %s h", lat, lon, name, offsets[0])
-    return offsets[0]
+    # utcoffset − dst is the standard offset on any date, in either hemisphere
+    moment = dt.datetime(2021, 1, 15, 12, tzinfo=ZoneInfo(name))
+    offset = (moment.utcoffset() - moment.dst()).total_seconds() / 3600.0  # type: ignore[operator]
+    logger.debug("time zone at (%s, %s) is %s, standard offset %s h", lat, lon, name, offset)
+    return offset
 
 
 def resolve_lst_offset(explicit: float | None, lat: float | None, lon: float | None,
@@ -55,13 +53,12 @@ def resolve_lst_offset(explicit: float | None, lat: float | None, lon: float | N
         if lat is not None and lon is not None:
             derived = lst_offset_from_coords(lat, lon)
             if derived != explicit:
-                logger.warning("%s: --lst-offset %+g h overrides %+g h derived from the "
+                logger.warning("%s: lst_offset_h %+g h overrides %+g h derived from the "
                                "station coordinates", source, explicit, derived)
         return float(explicit)
     if lat is None or lon is None:
         raise StationDataError(
             f"{source}: the file has no station coordinates, so its Local Standard Time "
-            "offset is unknown; give it with --lst-offset HOURS (e.g. --lst-offset -5 for "
-            "Ottawa or London, Ontario) or lst_offset_h in the weather config"
-        )
+            "offset is unknown; give it in hours (lst_offset_h), e.g. -5 for Ottawa or "
+            "London, Ontario", settings=("lst_offset_h",))
     return lst_offset_from_coords(lat, lon)

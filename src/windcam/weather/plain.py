@@ -8,41 +8,29 @@ floats in shortest round-trip form, so that reading it back is lossless.
 from __future__ import annotations
 
 import io
-import os
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from windcam.errors import StationDataError
+from windcam._io import write_text_atomic
+from windcam.errors import ConfigError, StationDataError
+from windcam.timeutil import iso_utc_array
 from windcam.weather.series import COLUMNS, StationInfo, WindSeries, infer_cadence, reader_guard, sort_unique
 
-__all__ = ["format_utc", "parse_plain_csv", "write_plain_csv"]
-
-
-def format_utc(index: pd.DatetimeIndex) -> np.ndarray:
-    """ISO-8601 strings with ``Z``; fractional seconds only where needed (ns exact)."""
-    ns = index.as_unit("ns").asi8
-    whole = index.strftime("%Y-%m-%dT%H:%M:%S").to_numpy(dtype=object)
-    frac = ns % 1_000_000_000
-    out = np.array([w + "Z" for w in whole], dtype=object)
-    sub = frac != 0
-    if sub.any():
-        out[sub] = [w + "." + f"{f:09d}".rstrip("0") + "Z" for w, f in zip(whole[sub], frac[sub], strict=True)]
-    return out
+__all__ = ["parse_plain_csv", "write_plain_csv"]
 
 
 def write_plain_csv(series: WindSeries, path: str | Path) -> Path:
     """Write ``series`` as ``time_utc,wind_kmh,gust_kmh,dir_deg,flag`` (atomically)."""
     frame = series.data.copy()
-    frame.insert(0, "time_utc", format_utc(series.time_utc))
+    frame.insert(0, "time_utc", iso_utc_array(series.time_utc))
     body = frame.to_csv(index=False, columns=["time_utc", *COLUMNS], na_rep="", lineterminator="\n")
     path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{path}: is a folder; give a file name for the CSV (out)", settings=("out",))
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(body, encoding="utf-8")
-    os.replace(tmp, path)
-    return path
+    return write_text_atomic(path, body)
 
 
 @reader_guard

@@ -2,26 +2,46 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
+
+from windcam._io import atomic_path, check_image_path
 from windcam.weather.series import WindSeries
 
 __all__ = ["plot_series"]
 
 
-def plot_series(series: WindSeries, path: str | Path) -> Path:
-    """Write a PNG of wind speed over time, with missing hours marked (atomically)."""
+def _broken_at_gaps(series: WindSeries, max_gap: pd.Timedelta | str | None) -> tuple[pd.DatetimeIndex, np.ndarray]:
+    """Times (naive UTC) and speeds with a NaN inserted inside every gap longer than
+    ``max_gap``, so the plotted line breaks there instead of bridging it."""
+    t = series.time_utc
+    w = series.wind_kmh
+    gaps = series.gaps(max_gap)
+    if len(gaps):
+        mids = gaps["start_utc"] + (gaps["end_utc"] - gaps["start_utc"]) / 2
+        t = t.append(pd.DatetimeIndex(mids))
+        w = np.concatenate([w, np.full(len(gaps), np.nan)])
+        order = np.argsort(t.asi8, kind="stable")
+        t, w = t[order], w[order]
+    return t.tz_convert(None), w
+
+
+def plot_series(series: WindSeries, path: str | Path, *, max_gap: pd.Timedelta | str | None = None) -> Path:
+    """Write a PNG of wind speed over time, with missing hours marked and the line broken
+    across gaps longer than ``max_gap`` (default 2 × cadence), atomically."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
 
+    path = check_image_path(path)
     fig, ax = plt.subplots(figsize=(10, 3.2), dpi=110)
+    tb, wb = _broken_at_gaps(series, max_gap)
+    ax.plot(tb, wb, lw=0.9, color="tab:blue", label="wind (km/h)")
     t = series.time_utc.tz_convert(None)
     w = series.wind_kmh
-    ax.plot(t, w, lw=0.9, color="tab:blue", label="wind (km/h)")
     g = series.data["gust_kmh"].to_numpy(float)
     if np.isfinite(g).any():
         ax.plot(t, g, lw=0.6, color="tab:orange", label="gust (km/h)")
@@ -39,8 +59,9 @@ def plot_series(series: WindSeries, path: str | Path) -> Path:
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp)
-    plt.close(fig)
-    os.replace(tmp, path)
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or "png")
+    finally:
+        plt.close(fig)
     return path

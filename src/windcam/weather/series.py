@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from windcam.errors import StationDataError
+from windcam.timeutil import iso_utc
 
 logger = logging.getLogger(__name__)
 
@@ -143,13 +144,47 @@ class WindSeries:
         """Rows flagged ``E`` (estimated)."""
         return int((self.data["flag"] == "E").sum())
 
-    def summary(self) -> dict[str, object]:
-        """Facts a user checks first: station, UTC range, cadence, counts, mean and max."""
+    @property
+    def n_expected(self) -> int:
+        """Rows a complete record at :attr:`cadence` would have from the first to the last row."""
+        if len(self) == 0:
+            return 0
+        span = int(self.time_utc[-1].value - self.time_utc[0].value)
+        return max(span // max(int(self.cadence.value), 1) + 1, len(self))
+
+    def gaps(self, max_gap: pd.Timedelta | str | None = None) -> pd.DataFrame:
+        """Spans between consecutive valid observations longer than ``max_gap`` (default
+        2 × :attr:`cadence`): the stretches :meth:`at` does not interpolate across.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``start_utc``, ``end_utc`` (the valid observations either side) and
+            ``duration_s``, one row per gap, in time order.
+        """
+        gap = pd.Timedelta(max_gap) if max_gap is not None else 2 * self.cadence
+        t, _ = self._valid("wind_kmh")
+        span = np.diff(t)
+        k = np.flatnonzero(span > gap.value)
+        return pd.DataFrame({"start_utc": pd.to_datetime(t[k], utc=True), "end_utc": pd.to_datetime(t[k + 1], utc=True),
+                             "duration_s": span[k] / 1e9})
+
+    def summary(self, *, max_gap: pd.Timedelta | str | None = None) -> dict[str, object]:
+        """Facts a user checks first: station, UTC range, cadence, counts, gaps, mean and max.
+
+        ``missing`` counts rows without a speed plus rows absent from the record (against
+        :attr:`cadence` over the whole span); ``gaps`` counts spans longer than ``max_gap``
+        (default 2 × cadence) that labels cannot bridge.
+        """
         w = self.wind_kmh
         valid = w[~np.isnan(w)]
         n = len(self)
-        first = self.time_utc[0].isoformat().replace("+00:00", "Z") if n else None
-        last = self.time_utc[-1].isoformat().replace("+00:00", "Z") if n else None
+        first = iso_utc(self.time_utc[0]) if n else None
+        last = iso_utc(self.time_utc[-1]) if n else None
+        expected = self.n_expected
+        missing = expected - int(valid.size)
+        gaps = self.gaps(max_gap)
+        gap = pd.Timedelta(max_gap) if max_gap is not None else 2 * self.cadence
         return {
             "station": self.station.name,
             "climate_id": self.station.climate_id,
@@ -162,9 +197,16 @@ class WindSeries:
             "last_utc": last,
             "cadence_s": self.cadence.total_seconds(),
             "rows": n,
+            "expected_rows": expected,
+            "absent_rows": expected - n,
             "valid": int(valid.size),
-            "missing": n - int(valid.size),
-            "missing_pct": 100.0 * (n - valid.size) / n if n else 0.0,
+            "missing": missing,
+            "missing_pct": 100.0 * missing / expected if expected else 0.0,
+            "max_gap_s": gap.total_seconds(),
+            "gaps": len(gaps),
+            "longest_gap_s": float(gaps["duration_s"].max()) if len(gaps) else 0.0,
+            "gap_list": [[iso_utc(a), iso_utc(b)] for a, b in zip(gaps["start_utc"][:10], gaps["end_utc"][:10],
+                                                                   strict=True)],
             "calm": self.n_calm,
             "calm_pct": 100.0 * self.n_calm / valid.size if valid.size else 0.0,
             "estimated": self.n_estimated,
@@ -259,8 +301,11 @@ def _as_utc_ns(times: object) -> np.ndarray:
 def reader_guard(fn: Callable[..., WindSeries]) -> Callable[..., WindSeries]:
     """Make a reader raise only :class:`StationDataError`, whatever bytes it is fed.
 
-    Readers check what they expect and say so; this catches what slips past (a parser
-    library's own exception on input nobody imagined) and names the source.
+    Readers check what they expect and say so; this catches what slips past — a parser
+    library's own complaint about input nobody imagined (``ValueError``, ``KeyError``,
+    ``IndexError``, ``OverflowError``, ``UnicodeError``, ``csv.Error``, deep nesting) — and
+    names the source. Programming errors (``TypeError``, ``AttributeError``) and
+    ``MemoryError`` are not data errors and propagate as they are.
     """
 
     @functools.wraps(fn)
@@ -269,8 +314,7 @@ def reader_guard(fn: Callable[..., WindSeries]) -> Callable[..., WindSeries]:
             return fn(*args, **kwargs)
         except StationDataError:
             raise
-        except (ValueError, TypeError, KeyError, IndexError, AttributeError, OverflowError,
-                RecursionError, UnicodeError, MemoryError, csv.Error) as exc:
+        except (ValueError, KeyError, IndexError, OverflowError, RecursionError, UnicodeError, csv.Error) as exc:
             source = kwargs.get("source", "<input>")
             logger.debug("reader %s failed on %s", fn.__name__, source, exc_info=True)
             raise StationDataError(
@@ -297,7 +341,7 @@ def sort_unique(frame: pd.DataFrame, *, source: str) -> pd.DataFrame:
     distinct = frame[frame.index.duplicated(keep=False)].reset_index().drop_duplicates()
     clash = distinct["time_utc"][distinct["time_utc"].duplicated()]
     if len(clash):
-        first = clash.iloc[0].isoformat().replace("+00:00", "Z")
+        first = iso_utc(clash.iloc[0])
         raise StationDataError(
             f"{source}: {len(clash)} instant(s) with different values, first at {first}"
         )

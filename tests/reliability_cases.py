@@ -1,0 +1,209 @@
+"""Every bad input we know of, as a command a user would type, with the exit code and the
+message they must see. ``tests/test_reliability.py`` runs each one (in a subprocess, under
+a timeout: a hang fails); run this file to regenerate the table in ``docs/reliability.md``:
+
+    .venv/bin/python tests/reliability_cases.py
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data"
+PG = DATA / "eccc" / "en_climate_hourly_BC_1096453_01-2022_P1H.csv"
+TREE = DATA / "video" / "tree_window.mp4"
+TIMEOUT_S = 120
+AT_LEAST_ONE = "Input should be greater than or equal to 1"
+
+
+@dataclass(frozen=True)
+class Case:
+    """One bad input: how to set it up, the command, and what must happen."""
+
+    group: str
+    what: str
+    setup: Callable[[Path], list[str]]  # makes files under the folder, returns the windcam arguments
+    code: int
+    expect: str  # a fragment of the message (stdout or stderr)
+    absent: tuple[str, ...] = ()  # paths (relative to the folder) that must not exist afterwards
+
+
+def _station(folder: Path, start: str = "2024-05-01T12:00:00Z", hours: int = 3) -> Path:
+    import pandas as pd
+
+    t = pd.date_range(pd.Timestamp(start) - pd.Timedelta(hours=1), periods=hours, freq="1h")
+    path = folder / "wind.csv"
+    path.write_text("time_utc,wind_kmh\n" + "".join(f"{x:%Y-%m-%dT%H:%M:%SZ},{8 + i}\n" for i, x in enumerate(t)))
+    return path
+
+
+def _dataset(folder: Path, extra: str = "", *, start: str = "2024-05-01T12:00:00Z") -> Path:
+    """tree_window.mp4 (real, 4.5 s) and a station series around ``start``."""
+    shutil.copy(TREE, folder / "tree_window.mp4")
+    _station(folder)
+    cfg = folder / "ds.yaml"
+    cfg.write_text(f"videos: [tree_window.mp4]\nstation: [wind.csv]\nstart_times:\n  tree_window.mp4: '{start}'\n"
+                   + extra)
+    return cfg
+
+
+def _write(folder: Path, name: str, text: str) -> Path:
+    (folder / name).write_text(text)
+    return folder / name
+
+
+def _earlier_sim(folder: Path) -> list[str]:
+    _run(folder, ["sim", "--days", "1", "--minutes", "0.02", "--size", "96x64", "--seed", "1", "--out", "sim"])
+    return ["sim", "--days", "1", "--minutes", "0.02", "--size", "96x64", "--seed", "2", "--out", "sim"]
+
+
+def _two_months_one_absent(folder: Path) -> list[str]:
+    import pandas as pd
+
+    sys.path.insert(0, str(ROOT / "src"))
+    from windcam.weather import read_station_file, write_plain_csv
+
+    jan = read_station_file(PG)
+    mar = jan.data.copy()
+    mar.index = mar.index + pd.Timedelta(days=59)
+    write_plain_csv(jan, folder / "jan.csv")
+    write_plain_csv(type(jan)(data=mar, station=jan.station), folder / "mar.csv")
+    return ["weather", "show", "jan.csv", "mar.csv"]
+
+
+def _mkdir(folder: Path, name: str) -> Path:
+    (folder / name).mkdir()
+    return folder / name
+
+
+CASES: list[Case] = [
+    # ---- hangs: every command ends, with a message
+    Case("hang", "`--days` more than the date span holds", lambda d: ["sim", "--days", "300", "--out", "s"], 2,
+         "holds only 158 days", ("s",)),
+    Case("hang", "config with `start_date: 2024-06-01`, `end_date: 2024-06-02`, `days: 5`",
+         lambda d: ["sim", "--config", str(_write(d, "s.yaml", "start_date: 2024-06-01\nend_date: 2024-06-02\n"
+                                                              "days: 5\n")), "--out", "s"], 2, "holds only 2 days",
+         ("s",)),
+    Case("hang", "`dataset build --workers -1`", lambda d: ["dataset", "build", str(_dataset(d)), "--workers", "-1",
+                                                            "--out", "ds"], 2, AT_LEAST_ONE, ("ds",)),
+    Case("hang", "`dataset build --workers 0`", lambda d: ["dataset", "build", str(_dataset(d)), "--workers", "0",
+                                                           "--out", "ds"], 2, AT_LEAST_ONE, ("ds",)),
+    Case("hang", "`--scheduler` that nobody listens on", lambda d: ["dataset", "build", str(_dataset(d)),
+                                                                     "--scheduler", "tcp://127.0.0.1:1", "--out", "ds"],
+         1, "cannot reach the Dask scheduler at tcp://127.0.0.1:1 (--scheduler;", ("ds",)),
+    # ---- silent success: no exit 0 on an empty or mixed result
+    Case("silent", "`sim --out` a folder holding another simulation", _earlier_sim, 2,
+         "holds the output of another simulation; choose another folder, or replace it (--overwrite)"),
+    Case("silent", "dataset whose station series does not cover the video",
+         lambda d: ["dataset", "build", str(_dataset(d, start="2030-01-01T00:00:00Z")), "--out", "ds"], 1,
+         "kept no clip of 1 video(s)", ("ds",)),
+    Case("silent", "dataset of one corrupt video", lambda d: (
+        (d / "20240501T120000Z.mp4").write_bytes(os.urandom(4000)), _station(d),
+        ["dataset", "build", str(_write(d, "c.yaml", "videos: ['*.mp4']\nstation: [wind.csv]\n")), "--out", "ds"])[-1],
+         1, "kept no clip", ("ds",)),
+    Case("silent", "`weather show` on two months with the month between them absent", _two_months_one_absent, 0,
+         "1 longer than 2.0 h"),
+    Case("silent", "`--season -1,5` (leaf density outside 0–1)", lambda d: ["sim", "--season=-1,5", "--out", "s"], 2,
+         "leaf densities must lie in [0, 1]", ("s",)),
+    Case("silent", "`--trees 3` with the phase1 preset", lambda d: ["sim", "--trees", "3", "--out", "s"], 2,
+         "phase1 films one tree", ("s",)),
+    Case("silent", "`crop_xyxy: [0, 0, 5000, 5000]` (larger than the frame)",
+         lambda d: ["dataset", "build", str(_dataset(d, "clip:\n  crop_xyxy: [0, 0, 5000, 5000]\n")), "--out", "ds"],
+         1, "crop_xyxy [0, 0, 5000, 5000] is not inside the 320x240 frame", ("ds",)),
+    Case("silent", "fetch period 1800–2100", lambda d: ["weather", "fetch", "--climate-id", "6106001", "--start",
+                                                        "1800-01-01", "--end", "2100-12-31", "--out", "f"], 2,
+         "spans 3612 months, more than the 240", ("f",)),
+    Case("silent", "`--size 641x361`", lambda d: ["sim", "--size", "641x361", "--out", "s"], 2,
+         "frame sizes must be even numbers", ("s",)),
+    # ---- tracebacks where one line belongs
+    Case("traceback", "`weather parse --out` an existing folder",
+         lambda d: ["weather", "parse", str(PG), "--out", str(_mkdir(d, "here"))], 2, "is a folder; give a file name"),
+    Case("traceback", "`weather show --plot w.txt`", lambda d: ["weather", "show", str(PG), "--plot", "w.txt"], 2,
+         "cannot write a plot as 'txt'", ("w.txt",)),
+    Case("traceback", "`sim --preview p.txt`", lambda d: ["sim", "--preview", "p.txt", "--out", "s"], 2,
+         "cannot write a preview as 'txt'", ("s",)),
+    Case("traceback", "`sim --out` a file", lambda d: ["sim", "--out", str(_write(d, "f", "x"))], 2,
+         "is a file, not a folder"),
+    Case("traceback", "`dataset build --out` a file",
+         lambda d: ["dataset", "build", str(_dataset(d)), "--out", str(_write(d, "f", "x"))], 1,
+         "is a file, not a folder"),
+    Case("traceback", "`x264_preset: bogus` in a sim config",
+         lambda d: ["sim", "--config", str(_write(d, "s.yaml", "x264_preset: bogus\n")), "--out", "s"], 2,
+         "x264_preset = 'bogus'", ("s",)),
+    Case("traceback", "`weather fetch --base-url notaurl`",
+         lambda d: ["weather", "fetch", "--climate-id", "1", "--start", "2024-01-01", "--end", "2024-01-31",
+                    "--base-url", "notaurl", "--out", "f"], 2, "expected an http:// or https:// address", ("f",)),
+    Case("traceback", "`weather fetch` with `--end` before `--start`",
+         lambda d: ["weather", "fetch", "--climate-id", "1", "--start", "2024-02-01", "--end", "2024-01-01",
+                    "--out", "f"], 2, "ends (--end) on 2024-01-01, before it starts (--start)", ("f",)),
+    # ---- handled since the first build (kept here so they stay handled)
+    Case("first build", "ECCC daily file where hourly data is needed",
+         lambda d: ["weather", "show", str(DATA / "eccc" / "en_climate_daily_ON_6106001_2019_P1D.csv")], 1,
+         "this is ECCC daily data"),
+    Case("first build", "station file without coordinates and no `--lst-offset`",
+         lambda d: ["weather", "show", str(DATA / "eccc" / "test_climate_data.csv")], 1, "(--lst-offset)"),
+    Case("first build", "`--lst-offset -30`", lambda d: ["weather", "show", str(PG), "--lst-offset", "-30"], 2,
+         "allowed range is [-12, 14]"),
+    Case("first build", "random bytes as a station file",
+         lambda d: ["weather", "show", str((d / "r.csv", (d / "r.csv").write_bytes(os.urandom(300)))[0])], 1, "r.csv"),
+    Case("first build", "station file that does not exist", lambda d: ["weather", "show", "nope.csv"], 1,
+         "nope.csv: cannot read"),
+    Case("first build", "unknown key in a config, with a close match",
+         lambda d: ["dataset", "build", str(_dataset(d, "blur_treshold: 50\n"))], 2,
+         "did you mean 'blur_threshold'"),
+    Case("first build", "config that is not YAML", lambda d: ["sim", "--config", str(_write(d, "b.yaml", "a: [1,\n")),
+                                                              "--out", "s"], 2, "not valid YAML"),
+    Case("first build", "config file that does not exist", lambda d: ["sim", "--config", "none.yaml", "--out", "s"], 2,
+         "cannot read config file"),
+    Case("first build", "dataset with a video whose name has no time (and no `start_times`)", lambda d: (
+        shutil.copy(TREE, d / "tree_window.mp4"), shutil.copy(TREE, d / "20240501T120000Z.mp4"), _station(d),
+        ["dataset", "build", str(_write(d, "c.yaml", "videos: ['*.mp4']\nstation: [wind.csv]\n")), "--out", "ds"])[-1],
+         0, "skipped: tree_window.mp4: no UTC start time in the file name"),
+]
+
+
+def _run(folder: Path, args: list[str]) -> subprocess.CompletedProcess:
+    env = {**os.environ, "COLUMNS": "250", "TERM": "dumb"}
+    return subprocess.run([sys.executable, "-m", "windcam.cli", *args], cwd=folder, capture_output=True, text=True,
+                          timeout=TIMEOUT_S, check=False, env=env)
+
+
+def run_case(case: Case, folder: Path) -> tuple[subprocess.CompletedProcess, str]:
+    """Set up and run one case in ``folder``; (the process, what the user saw in one string)."""
+    args = case.setup(folder)
+    proc = _run(folder, args)
+    text = (proc.stderr + " " + proc.stdout).translate({ord(c): " " for c in "╭─╮│╰╯┌┐└┘├┤┬┴┼"})
+    return proc, " ".join(text.split())
+
+
+def write_table(path: Path) -> None:
+    import tempfile
+
+    rows = []
+    for k, case in enumerate(CASES, 1):
+        with tempfile.TemporaryDirectory() as tmp:
+            proc, seen = run_case(case, Path(tmp))
+            shown = seen.replace(tmp + "/", "").replace(tmp, ".").replace("|", "\\|")
+            args = " ".join(Path(a).name if a.startswith(tmp) else a for a in proc.args[3:])
+        rows.append(f"| {k} | {case.group} | {case.what} | `windcam {args}` | {proc.returncode} | {shown[:420]} |")
+    text = ("# Reliability: every bad input we know of\n\n"
+            "Generated by `tests/reliability_cases.py` (run it to regenerate this page); "
+            "`tests/test_reliability.py` runs the same cases and fails if any exit code, message, hang "
+            "(120 s timeout), traceback or left-over file changes. Exit codes: 0 success, 1 bad data, 2 usage or "
+            "configuration; 130 after Ctrl-C and 143 after SIGTERM (both remove temporary files; a rerun or "
+            "`--resume` completes).\n\n"
+            "| # | kind | bad input | command | exit | what the user sees |\n| --- | --- | --- | --- | --- | --- |\n"
+            + "\n".join(rows) + "\n")
+    path.write_text(text, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    write_table(ROOT / "docs" / "reliability.md")
+    print(f"wrote {ROOT / 'docs' / 'reliability.md'} ({len(CASES)} cases)")

@@ -1,0 +1,54 @@
+"""The core install needs no torch: every core module imports, and the core commands run,
+in a process where importing torch, torchvision, ultralytics (the [train] extra) or
+pyarrow (not a dependency at all) fails."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+from tests.conftest import ECCC
+
+BLOCKER = textwrap.dedent("""
+    import importlib.abc, pkgutil, sys
+
+    class Block(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path=None, target=None):
+            if name.split(".")[0] in ("torch", "torchvision", "ultralytics", "pyarrow"):
+                raise ModuleNotFoundError(f"No module named {name!r} (blocked: core install)")
+            return None
+
+    sys.meta_path.insert(0, Block())
+    """)
+
+
+def run_blocked(code: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", BLOCKER + textwrap.dedent(code)], capture_output=True, text=True,
+                          check=False, timeout=300)
+
+
+def test_every_core_module_imports_without_torch():
+    proc = run_blocked("""
+        import windcam
+        names = [m.name for m in pkgutil.walk_packages(windcam.__path__, "windcam.") if not m.name.endswith("__main__")]
+        for name in names:
+            __import__(name)
+        assert not any(m.split(".")[0] in ("torch", "ultralytics") for m in sys.modules), "torch got imported"
+        print(len(names), "modules")
+        """)
+    assert proc.returncode == 0, proc.stderr
+    assert int(proc.stdout.split()[0]) >= 30
+
+
+def test_core_commands_run_without_torch(tmp_path):
+    pg = ECCC / "en_climate_hourly_BC_1096453_01-2022_P1H.csv"
+    proc = run_blocked(f"""
+        from windcam.cli import main
+        codes = [main(["--help"]), main(["weather", "show", {str(pg)!r}]), main(["sim", "--help"]),
+                 main(["dataset", "build", "--help"]),
+                 main(["sim", "--days", "1", "--minutes", "0.02", "--size", "96x64", "--out", {str(tmp_path / "s")!r}])]
+        print("codes", codes)
+        """)
+    assert proc.returncode == 0, proc.stderr
+    assert "codes [0, 0, 0, 0, 0]" in proc.stdout and "PRINCE GEORGE" in proc.stdout

@@ -1,0 +1,103 @@
+"""Every case of tests/reliability_cases.py: exit code, message, no traceback, no hang, no
+left-over or temporary file; and SIGTERM in the middle of long commands."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from tests.reliability_cases import CASES, run_case
+from windcam._io import TEMP_MARK
+
+
+def leftovers(folder) -> list[str]:
+    return [str(p) for p in folder.rglob("*") if TEMP_MARK in p.name or p.name.endswith((".tmp", ".part"))]
+
+
+@pytest.mark.parametrize("case", CASES, ids=[f"{c.group}: {c.what}" for c in CASES])
+def test_bad_input(case, tmp_path):
+    proc, seen = run_case(case, tmp_path)
+    assert proc.returncode == case.code, seen
+    assert case.expect in seen, seen
+    assert "Traceback" not in proc.stderr
+    assert leftovers(tmp_path) == []
+    for rel in case.absent:
+        assert not (tmp_path / rel).exists(), rel
+    if case.code:
+        errors = [line for line in proc.stderr.splitlines() if line.startswith("error:")]
+        assert len(errors) <= 1  # one line per error, never a wrapped paragraph
+
+
+def test_the_documented_table_lists_every_case():
+    from tests.reliability_cases import ROOT
+
+    text = (ROOT / "docs" / "reliability.md").read_text(encoding="utf-8")
+    assert len(CASES) >= 30 and all(f"| {k} |" in text for k in range(1, len(CASES) + 1))
+
+
+def start(args, cwd):
+    return subprocess.Popen([sys.executable, "-m", "windcam.cli", *args], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def wait_for(predicate, proc, timeout_s=120.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        if proc.poll() is not None:
+            pytest.fail(f"the command ended before it could be interrupted: {proc.stderr.read()}")
+        time.sleep(0.02)
+    proc.kill()
+    pytest.fail("the command never reached the point to interrupt")
+
+
+def test_sigterm_during_sim_leaves_nothing_and_a_rerun_completes(tmp_path):
+    args = ["sim", "--days", "3", "--minutes", "0.2", "--size", "320x180", "--out", "sim"]
+    proc = start(args, tmp_path)
+    wait_for(lambda: any(TEMP_MARK in p.name and p.suffix == ".mp4" for p in tmp_path.rglob("*")), proc)
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 143 and "terminated" in err and "Traceback" not in err
+    assert leftovers(tmp_path) == []
+    again = subprocess.run([sys.executable, "-m", "windcam.cli", *args], cwd=tmp_path, capture_output=True, text=True,
+                           timeout=300, check=False)
+    assert again.returncode == 0, again.stderr
+    assert len(list((tmp_path / "sim" / "videos").glob("*.mp4"))) == 3 and (tmp_path / "sim" / "scene.json").is_file()
+
+
+def test_sigterm_during_dataset_build_then_resume(tmp_path):
+    sim = ["sim", "--days", "3", "--minutes", "0.3", "--size", "320x180", "--out", "sim"]
+    assert subprocess.run([sys.executable, "-m", "windcam.cli", *sim], cwd=tmp_path, capture_output=True,
+                          timeout=300, check=False).returncode == 0
+    (tmp_path / "ds.yaml").write_text("videos: [sim/videos/*.mp4]\nstation: [sim/station/en_*.csv]\n"
+                                      "blur_threshold: 0\n")
+    build = ["dataset", "build", "ds.yaml", "--out", "ds"]
+    proc = start(build, tmp_path)
+    wait_for(lambda: len(list(tmp_path.glob("ds/.work/*/result.json"))) >= 1, proc)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 143 and "Traceback" not in err
+    assert leftovers(tmp_path) == [] and not (tmp_path / "ds" / "clips_metadata.csv").exists()
+    again = subprocess.run([sys.executable, "-m", "windcam.cli", *build], cwd=tmp_path, capture_output=True,
+                           text=True, timeout=300, check=False)
+    assert again.returncode == 1 and "(--resume)" in again.stderr
+    done = subprocess.run([sys.executable, "-m", "windcam.cli", *build, "--resume"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300, check=False)
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "ds" / "clips_metadata.csv").is_file()
+
+
+def test_progress_lines_when_not_a_terminal(tmp_path):
+    """stderr is a pipe here: one plain line per video instead of bars or silence."""
+    args = ["sim", "--days", "2", "--minutes", "0.05", "--size", "96x64", "--out", "sim"]
+    proc = subprocess.run([sys.executable, "-m", "windcam.cli", *args], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=120, check=False, env={**os.environ, "TERM": "dumb"})
+    lines = [line for line in proc.stderr.splitlines() if line.startswith("rendering: ")]
+    assert proc.returncode == 0 and len(lines) >= 2 and all("Z.mp4" in line for line in lines)
