@@ -101,3 +101,36 @@ def test_progress_lines_when_not_a_terminal(tmp_path):
                           timeout=120, check=False, env={**os.environ, "TERM": "dumb"})
     lines = [line for line in proc.stderr.splitlines() if line.startswith("rendering: ")]
     assert proc.returncode == 0 and len(lines) >= 2 and all("Z.mp4" in line for line in lines)
+
+
+def test_dask_workers_are_quiet_and_skips_are_reported_once(tmp_path):
+    import shutil
+
+    from tests.reliability_cases import TREE, _station
+
+    shutil.copy(TREE, tmp_path / "20240501T120000Z.mp4")
+    shutil.copy(TREE, tmp_path / "tree_window.mp4")  # no time in its name: skipped
+    _station(tmp_path)
+    (tmp_path / "c.yaml").write_text("videos: ['*.mp4']\nstation: [wind.csv]\n")
+    proc = subprocess.run([sys.executable, "-m", "windcam.cli", "dataset", "build", "c.yaml", "--workers", "2",
+                           "--out", "ds"], cwd=tmp_path, capture_output=True, text=True, timeout=180, check=False,
+                          env={**os.environ, "COLUMNS": "250"})
+    assert proc.returncode == 0, proc.stderr
+    assert "INFO" not in proc.stderr and "distributed" not in proc.stderr
+    assert proc.stderr.count("tree_window.mp4: no UTC start time") == 1
+    assert len(proc.stderr.splitlines()) <= 6
+
+
+@pytest.mark.slow
+def test_examples_quickstart_runs_as_shipped(tmp_path):
+    import shutil
+
+    from tests.reliability_cases import ROOT
+
+    examples = tmp_path / "examples"
+    shutil.copytree(ROOT / "examples", examples, ignore=shutil.ignore_patterns("quickstart"))
+    windcam = shutil.which("windcam") or str(ROOT / ".venv" / "bin" / "windcam")
+    proc = subprocess.run(["bash", str(examples / "quickstart.sh")], capture_output=True, text=True, timeout=900,
+                          check=False, env={**os.environ, "WINDCAM": windcam})
+    assert proc.returncode == 0, proc.stderr
+    assert (examples / "quickstart" / "dataset" / "clips_metadata.csv").is_file()

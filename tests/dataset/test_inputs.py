@@ -149,3 +149,25 @@ def test_strict_keeps_the_cause_and_failed_videos_are_retried(project, tmp_path,
     job = VideoJob(str(project / "clips" / "20240501T130000Z.mp4"), "bad", 0, "2024-05-01")
     r = process_video(job, cfg, read_station_files([project / "wind.csv"]), str(tmp_path / "work"))
     assert r["error"] and not (tmp_path / "work" / "bad" / "result.json").exists()  # a resume tries it again
+
+
+def test_stats_are_exact_beyond_float32_counts(tmp_path):
+    """17 frames of 1001 x 1001 px of one grey level: 17,034,017 pixels in one bin per clip,
+    which float32 cannot count exactly; stats.json must hold the exact integers."""
+    import numpy as np
+
+    from windcam.video import VideoWriter
+
+    root = tmp_path / "flat"
+    root.mkdir()
+    with VideoWriter(root / "20240501T120000Z.mp4", width=64, height=48, fps=10) as w:
+        for _ in range(30):  # 3 s: one 2.7 s window
+            w.write(np.full((48, 64, 3), 128, np.uint8))
+    station(root / "wind.csv", [-1, 0, 1], [4.0, 8.0, 12.0])
+    path = root / "flat.yaml"
+    path.write_text("videos: ['*.mp4']\nstation: [wind.csv]\nblur_threshold: 0\n"
+                    "clip:\n  n_frames: 17\n  out_size: 1001\n")
+    summary = build(path, tmp_path / "out")
+    stats = json.loads((tmp_path / "out" / "stats.json").read_text())
+    assert summary.kept == 1 and stats["pixels"] == 17 * 1001 * 1001 == 17_034_017
+    assert stats["std"] == 0.0 and 0.4 < stats["mean"] < 0.6

@@ -72,8 +72,9 @@ def test_decoding_error_reaches_the_consumer(tmp_path):
         list(iter_frames(tmp_path / "cut.mp4", prefetch=4))
 
 
-@pytest.mark.parametrize("pix_fmt", ["yuv420p", "yuvj420p", "yuv444p", "yuv420p10le", "yuv422p10le",
-                                     "yuv444p12le", "gray", "gray10le"])
+@pytest.mark.parametrize("pix_fmt", ["yuv420p", "yuvj420p", "yuv444p", "nv12", "yuv420p9le", "yuv420p10le",
+                                     "yuv422p10le", "yuv444p12le", "yuv420p14le", "yuv420p16le", "p010le", "gray",
+                                     "gray10le", "rgb24", "yuyv422"])
 def test_pixel_formats_give_8bit_grey(tmp_path, pix_fmt):
     rgb = np.full((48, 64, 3), 180, np.uint8)
     frame = av.VideoFrame.from_ndarray(rgb, format="rgb24").reformat(format=pix_fmt)
