@@ -1,6 +1,6 @@
 """The ``windcam`` command line: parses arguments, loads configs, calls the library.
 
-One module per command group (``weather``, ``sim``, ``dataset``); this module holds the
+One module per command group (``weather``, ``sim``, ``dataset``, ``inspect``); this module holds the
 root app and the entry point. Any :class:`~windcam.errors.WindcamError` becomes one red
 line on stderr and exit code 1 (data) or 2 (usage/config); ``--debug`` shows the
 traceback instead.
@@ -49,10 +49,11 @@ def _root(
 
 
 def _register() -> None:
-    from windcam.cli import dataset, sim, weather
+    from windcam.cli import dataset, inspect, sim, weather
 
     app.add_typer(weather.app, name="weather")
     app.add_typer(dataset.app, name="dataset")
+    app.add_typer(inspect.app, name="inspect")
     app.command("sim")(sim.sim)
 
 

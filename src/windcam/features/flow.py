@@ -24,7 +24,7 @@ from pydantic import Field
 
 from windcam.config import StageConfig
 
-__all__ = ["FlowParams", "flow_magnitude", "pair_flow_magnitude"]
+__all__ = ["FlowParams", "flow_magnitude", "pair_flow", "pair_flow_magnitude"]
 
 FlowNorm = Literal["fixed", "minmax"]
 
@@ -46,11 +46,17 @@ class FlowParams(StageConfig):
     threads: int = Field(2, ge=1, le=64, description="Frame pairs computed in parallel (OpenCV releases the GIL).")
 
 
+def pair_flow(a: np.ndarray, b: np.ndarray, params: FlowParams | None = None) -> np.ndarray:
+    """Farnebäck dense flow from greyscale frame ``a`` to ``b`` ((H, W) uint8): (H, W, 2)
+    float32, (u, v) in px, positive = right/down."""
+    p = params or FlowParams()
+    return cv2.calcOpticalFlowFarneback(a, b, None, p.pyr_scale, p.levels, p.winsize, p.iterations, p.poly_n,
+                                        p.poly_sigma, 0)
+
+
 def pair_flow_magnitude(a: np.ndarray, b: np.ndarray, params: FlowParams | None = None) -> np.ndarray:
     """Farnebäck flow magnitude from greyscale frame ``a`` to ``b`` ((H, W) uint8), px, (H, W) float32."""
-    p = params or FlowParams()
-    flow = cv2.calcOpticalFlowFarneback(a, b, None, p.pyr_scale, p.levels, p.winsize, p.iterations, p.poly_n,
-                                        p.poly_sigma, 0)
+    flow = pair_flow(a, b, params)
     return cv2.magnitude(flow[..., 0], flow[..., 1])
 
 

@@ -1,0 +1,64 @@
+"""``windcam inspect``: statistics of footage (does it suit the method? does the simulator look like it?)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.table import Table
+
+from windcam.cli._common import console
+from windcam.errors import ConfigError
+
+app = typer.Typer(help="Inspect footage: crown motion, camera shake, background motion, colour, compression.",
+                  no_args_is_help=True)
+
+
+def _box(text: str, name: str) -> tuple[int, int, int, int]:
+    try:
+        values = tuple(int(round(float(v))) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 4 or values[2] <= values[0] or values[3] <= values[1]:
+        raise ConfigError(f"{name} {text!r}: expected x1,y1,x2,y2 in video pixels with x2 > x1 and y2 > y1")
+    return values  # type: ignore[return-value]
+
+
+def _fmt(v: object) -> str:
+    if isinstance(v, float):
+        return "—" if math.isnan(v) else f"{v:.3g}"
+    return str(v)
+
+
+@app.command("motion")
+def inspect_motion_cmd(
+    video: Annotated[Path, typer.Argument(help="A video file (any format PyAV reads).")],
+    crown: Annotated[list[str], typer.Option("--crown", help="Crown box x1,y1,x2,y2 in video px (repeatable).")],
+    static: Annotated[Optional[str], typer.Option("--static", help="Box of still scenery x1,y1,x2,y2, for the "
+                                                                   "camera path.")] = None,
+    max_frames: Annotated[Optional[int], typer.Option("--max-frames", min=3, help="Use only the first frames.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the statistics as JSON.")] = False,
+) -> None:
+    """Crown-motion and appearance statistics (definitions: docs/simulator.md)."""
+    from windcam.inspect import MotionParams, inspect_motion, read_footage
+
+    crowns = [_box(c, "--crown") for c in crown]
+    static_box = _box(static, "--static") if static else None
+    params = MotionParams(max_frames=max_frames)
+    report = inspect_motion(read_footage(video, params), crowns, static=static_box, params=params, video=str(video))
+    if as_json:
+        console.print_json(json.dumps(report.to_dict(), default=lambda v: None if v != v else v))
+        return
+    table = Table(title=f"{video.name}: {report.frames} frames at {report.fps:.3g} fps, {report.width_px} px wide")
+    table.add_column("statistic", style="bold")
+    for k, _ in enumerate(report.crowns):
+        table.add_column(f"crown {k + 1}")
+    fields = [f for f in report.crowns[0].__dataclass_fields__ if f != "box"]
+    for f in fields:
+        table.add_row(f, *(_fmt(getattr(c, f)) for c in report.crowns))
+    for f in ("background_over_crown", "camera_path_std_px", "sky_blue_minus_red", "blockiness"):
+        table.add_row(f, _fmt(getattr(report, f)), *[""] * (len(report.crowns) - 1))
+    console.print(table)
