@@ -51,3 +51,19 @@ def test_flow_tracks_wind_all_species_and_seasons(tmp_path):
     flows, winds = flow_vs_wind(campaign(tmp_path, ["broadleaf", "conifer", "slender"], (0.0, 1.0)))
     assert flows.size >= 200
     assert spearmanr(flows, winds).statistic >= 0.6
+
+
+def test_encoder_deblocks_like_a_camera(tmp_path):
+    """x264 ultrafast alone leaves 8-px block edges; the default turns the loop filter on
+    (blockiness as `windcam inspect motion` measures it; real footage: 1.02-1.09)."""
+    from windcam.inspect import MotionParams, inspect_motion, read_footage
+
+    def blockiness(deblock: bool) -> float:
+        cfg = SimConfig(preset="phase1", days=1, minutes=0.05, seed=5, width=640, height=360, deblock=deblock,
+                        occluders_per_min=0, defocus_per_min=0, leaf_density_range=(1.0, 1.0))
+        video = run_sim(cfg, tmp_path / f"d{int(deblock)}").videos[0]
+        params = MotionParams(max_frames=30)
+        return inspect_motion(read_footage(video, params), [(200, 40, 440, 320)], params=params).blockiness
+
+    on, off = blockiness(True), blockiness(False)
+    assert on <= 1.12 < off

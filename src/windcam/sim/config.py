@@ -71,6 +71,8 @@ class SimConfig(StageConfig):
     crf: int = Field(23, ge=0, le=51, description="x264 constant rate factor.")
     x264_preset: X264Preset = Field("ultrafast",
                                     description="x264 speed preset (ultrafast: 720p60 above 60 fps, one core).")
+    deblock: bool = Field(True, description="x264 loop filter on (real cameras' encoders deblock; ultrafast alone "
+                                            "does not, which leaves 8-px block edges: blockiness 1.35 vs 1.09).")
     threads: int = Field(1, ge=1, le=64, description="Encoder threads.")
     station: StationSimConfig = Field(default_factory=StationSimConfig)
     clip: ClipSpec = Field(default_factory=ClipSpec,

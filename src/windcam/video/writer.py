@@ -3,6 +3,7 @@ renamed into place only when the file is complete."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from fractions import Fraction
 from pathlib import Path
 from types import TracebackType
@@ -35,10 +36,13 @@ class VideoWriter:
         x264 speed preset.
     threads : int
         Encoder threads (1 keeps it on one core; x264's output is deterministic either way).
+    x264_options : mapping, optional
+        Further libx264 options, e.g. ``{"deblock": "0:0"}`` (turns the loop filter on
+        even for the ``ultrafast`` preset, which disables it).
     """
 
     def __init__(self, path: str | Path, *, width: int, height: int, fps: float, crf: int = 20,
-                 preset: str = "veryfast", threads: int = 1) -> None:
+                 preset: str = "veryfast", threads: int = 1, x264_options: Mapping[str, str] | None = None) -> None:
         if width % 2 or height % 2:
             raise VideoError(f"{path}: frame size {width}x{height} must be even for yuv420p")
         self.path = Path(path)
@@ -50,7 +54,7 @@ class VideoWriter:
         self._container.metadata["comment"] = "windcam"
         stream = self._container.add_stream("libx264", rate=rate)
         stream.width, stream.height, stream.pix_fmt = width, height, "yuv420p"
-        stream.options = {"crf": str(crf), "preset": preset}
+        stream.options = {"crf": str(crf), "preset": preset, **dict(x264_options or {})}
         stream.codec_context.thread_count = threads
         stream.codec_context.time_base = 1 / rate
         self._stream = stream
