@@ -42,14 +42,14 @@ def bench(preset: str, width: int, height: int, seconds: float, tmp: Path) -> di
     path = tmp / f"{preset}_{width}.mp4"
     t0 = time.perf_counter()
     with VideoWriter(path, width=width, height=height, fps=scene.fps, crf=cfg.crf, preset=cfg.x264_preset,
-                     threads=1) as w:
+                     threads=1, x264_options=cfg.x264_options()) as w:
         for frame in render(scene, proj):
             w.write(frame)
     full = time.perf_counter() - t0
     frames = [f.copy() for f in render(scene, proj)]
     t0 = time.perf_counter()
     with VideoWriter(tmp / "enc.mp4", width=width, height=height, fps=scene.fps, crf=cfg.crf,
-                     preset=cfg.x264_preset, threads=1) as w:
+                     preset=cfg.x264_preset, threads=1, x264_options=cfg.x264_options()) as w:
         for frame in frames:
             w.write(frame)
     enc = time.perf_counter() - t0

@@ -111,6 +111,10 @@ class SimConfig(StageConfig):
                              "vehicle-turns")
         return self
 
+    def x264_options(self) -> dict[str, str]:
+        """libx264 options beyond preset and CRF (the loop filter, see ``deblock``)."""
+        return {"deblock": "0:0"} if self.deblock else {}
+
     def resolved(self, key: str) -> object:
         """A preset-dependent field: its value, or the preset's default when left as None."""
         value = getattr(self, key)

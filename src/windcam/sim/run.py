@@ -593,7 +593,7 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
         by_frame = truth.groupby("frame") if (yolo or want_preview) else None
         with VideoWriter(video_path, width=scene.width, height=scene.height, fps=scene.fps, crf=cfg.crf,
                          preset=cfg.x264_preset, threads=cfg.threads,
-                         x264_options={"deblock": "0:0"} if cfg.deblock else None) as writer:
+                         x264_options=cfg.x264_options()) as writer:
             for i, frame in enumerate(render(scene, proj)):
                 writer.write(frame)
                 if yolo and i % every == 0:
