@@ -18,6 +18,15 @@ MOT15 = DATA / "mot15"
 TREE_VIDEO = DATA / "video" / "tree_window.mp4"
 
 
+def write_plain_station(path: Path, start: str, offsets_h: list[float], winds: list[float]) -> Path:
+    """A plain station CSV (``time_utc,wind_kmh``) with ``winds`` at ``start`` + ``offsets_h`` hours."""
+    import pandas as pd
+
+    t = pd.Timestamp(start) + pd.to_timedelta(offsets_h, unit="h")
+    pd.DataFrame({"time_utc": t.strftime("%Y-%m-%dT%H:%M:%SZ"), "wind_kmh": winds}).to_csv(path, index=False)
+    return path
+
+
 def fixture_path(path: Path) -> Path:
     """``path`` under tests/data; a missing fixture fails the test (it never skips)."""
     if not path.exists():

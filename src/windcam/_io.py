@@ -15,8 +15,8 @@ import secrets
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["IMAGE_FORMATS", "atomic_path", "check_image_path", "commit_temp", "temp_path_for", "write_bytes_atomic",
-           "write_json_atomic", "write_text_atomic"]
+__all__ = ["IMAGE_FORMATS", "atomic_path", "check_image_path", "commit_temp", "save_figure_atomic", "temp_path_for",
+           "write_bytes_atomic", "write_json_atomic", "write_text_atomic"]
 
 #: Every temporary file windcam makes ends with this (after the real suffix's stem).
 TEMP_MARK = ".windcam-tmp"
@@ -113,3 +113,17 @@ def write_text_atomic(path: str | Path, text: str, *, encoding: str = "utf-8") -
 def write_json_atomic(path: str | Path, obj: object) -> Path:
     """Write ``obj`` as indented, key-sorted JSON (deterministic bytes) atomically."""
     return write_text_atomic(path, json.dumps(obj, indent=2, sort_keys=True) + "\n")
+
+
+def save_figure_atomic(fig: object, path: str | Path) -> Path:
+    """Save a matplotlib figure to ``path`` (format from its suffix) atomically, then close it."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or "png")  # type: ignore[attr-defined]
+    finally:
+        plt.close(fig)  # type: ignore[arg-type]
+    return path

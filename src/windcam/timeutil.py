@@ -7,11 +7,17 @@ trailing zeros trimmed and nanoseconds exact (``…12.35Z``, ``…12.000000001Z`
 from __future__ import annotations
 
 import datetime as dt
+import time
 
 import numpy as np
 import pandas as pd
 
 __all__ = ["iso_utc", "iso_utc_array"]
+
+
+def _join(whole: str, frac_ns: int) -> str:
+    """``whole`` seconds text plus the fraction (trailing zeros trimmed) and ``Z``."""
+    return whole + ("." + f"{frac_ns:09d}".rstrip("0") if frac_ns else "") + "Z"
 
 
 def iso_utc_array(index: pd.DatetimeIndex) -> np.ndarray:
@@ -21,11 +27,7 @@ def iso_utc_array(index: pd.DatetimeIndex) -> np.ndarray:
     ns = index.as_unit("ns").asi8
     whole = index.strftime("%Y-%m-%dT%H:%M:%S").to_numpy(dtype=object)
     frac = ns % 1_000_000_000
-    out = np.array([w + "Z" for w in whole], dtype=object)
-    sub = frac != 0
-    if sub.any():
-        out[sub] = [w + "." + f"{f:09d}".rstrip("0") + "Z" for w, f in zip(whole[sub], frac[sub], strict=True)]
-    return out
+    return np.array([_join(w, int(f)) for w, f in zip(whole, frac, strict=True)], dtype=object)
 
 
 def iso_utc(when: int | np.integer | np.datetime64 | pd.Timestamp | dt.datetime) -> str:
@@ -36,5 +38,10 @@ def iso_utc(when: int | np.integer | np.datetime64 | pd.Timestamp | dt.datetime)
     when : int (ns since the epoch), numpy.datetime64, pandas.Timestamp or datetime
         Naive values are taken as UTC; aware ones are converted.
     """
-    ts = pd.Timestamp(int(when), tz="UTC") if isinstance(when, (int, np.integer)) else pd.Timestamp(when)
-    return str(iso_utc_array(pd.DatetimeIndex([ts]))[0])
+    if isinstance(when, (int, np.integer)):
+        ns = int(when)
+    else:
+        ts = pd.Timestamp(when)
+        ns = (ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")).as_unit("ns").value
+    sec, frac = divmod(ns, 1_000_000_000)
+    return _join(time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(sec)), frac)

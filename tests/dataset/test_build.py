@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from tests.conftest import write_plain_station
 from tests.dataset.conftest import filter_scores, write_config
 from windcam.clips import ClipSpec
 from windcam.config import load_config
@@ -205,19 +206,13 @@ def test_flat_clip_keys_of_the_first_release_still_read():
         DatasetConfig.model_validate({"videos": ["v"], "station": ["s"], "stride_s": 2.7, "clip": {"stride_s": 1}})
 
 
-def make_plain_station(path, start, hours=3):
-    t = pd.date_range(start - pd.Timedelta(hours=1), periods=hours, freq="1h", tz="UTC")
-    pd.DataFrame({"time_utc": t.strftime("%Y-%m-%dT%H:%M:%SZ"), "wind_kmh": [4.0, 8.0, 12.0][:hours]}).to_csv(
-        path, index=False)
-
-
 def test_real_footage(tree_video, tmp_path):
     src = tree_video
     folder = tmp_path / "real"
     folder.mkdir()
     shutil.copy(src, folder / "tree_window.mp4")
     start = pd.Timestamp("2024-05-01T12:00:00Z")
-    make_plain_station(folder / "wind.csv", start)
+    write_plain_station(folder / "wind.csv", str(start), [-1, 0, 1], [4.0, 8.0, 12.0])
     cfg = folder / "real.yaml"
     cfg.write_text("videos: [tree_window.mp4]\nstation: [wind.csv]\n"
                    "start_times:\n  tree_window.mp4: '2024-05-01T12:00:00Z'\n")

@@ -10,6 +10,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from tests.conftest import write_plain_station
 from windcam.config import load_config
 from windcam.dataset import DatasetConfig, build_dataset
 from windcam.errors import DatasetError
@@ -18,8 +19,7 @@ START = pd.Timestamp("2024-05-01T12:00:00Z")
 
 
 def station(path: Path, offsets_h: list[float], winds: list[float]) -> None:
-    t = START + pd.to_timedelta(offsets_h, unit="h")
-    pd.DataFrame({"time_utc": t.strftime("%Y-%m-%dT%H:%M:%SZ"), "wind_kmh": winds}).to_csv(path, index=False)
+    write_plain_station(path, str(START), offsets_h, winds)
 
 
 @pytest.fixture

@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from windcam import __version__
-from windcam._io import atomic_path, check_image_path, write_bytes_atomic, write_json_atomic, write_text_atomic
+from windcam._io import check_image_path, save_figure_atomic, write_bytes_atomic, write_json_atomic, write_text_atomic
 from windcam.clips import SPLITS, ClipSpec, split_days
 from windcam.errors import ConfigError
 from windcam.progress import Progress, ProgressUpdate
@@ -706,9 +706,4 @@ def _write_preview(path: Path, previews: list[tuple[np.ndarray, pd.DataFrame]], 
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or "png")
-    finally:
-        plt.close(fig)
+    save_figure_atomic(fig, path)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from windcam._io import atomic_path, check_image_path
+from windcam._io import check_image_path, save_figure_atomic
 from windcam.weather.series import WindSeries
 
 __all__ = ["plot_series"]
@@ -57,11 +57,4 @@ def plot_series(series: WindSeries, path: str | Path, *, max_gap: pd.Timedelta |
     ax.legend(loc="upper right", fontsize=8)
     fig.autofmt_xdate()
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or "png")
-    finally:
-        plt.close(fig)
-    return path
+    return save_figure_atomic(fig, path)

@@ -144,6 +144,10 @@ class WindSeries:
         """Rows flagged ``E`` (estimated)."""
         return int((self.data["flag"] == "E").sum())
 
+    def max_gap(self, max_gap: pd.Timedelta | str | None = None) -> pd.Timedelta:
+        """The longest gap interpolation bridges: ``max_gap`` if given, else 2 × :attr:`cadence` (SPEC §1)."""
+        return pd.Timedelta(max_gap) if max_gap is not None else 2 * self.cadence
+
     @property
     def n_expected(self) -> int:
         """Rows a complete record at :attr:`cadence` would have from the first to the last row."""
@@ -162,7 +166,7 @@ class WindSeries:
             Columns ``start_utc``, ``end_utc`` (the valid observations either side) and
             ``duration_s``, one row per gap, in time order.
         """
-        gap = pd.Timedelta(max_gap) if max_gap is not None else 2 * self.cadence
+        gap = self.max_gap(max_gap)
         t, _ = self._valid("wind_kmh")
         span = np.diff(t)
         k = np.flatnonzero(span > gap.value)
@@ -184,7 +188,7 @@ class WindSeries:
         expected = self.n_expected
         missing = expected - int(valid.size)
         gaps = self.gaps(max_gap)
-        gap = pd.Timedelta(max_gap) if max_gap is not None else 2 * self.cadence
+        gap = self.max_gap(max_gap)
         return {
             "station": self.station.name,
             "climate_id": self.station.climate_id,
@@ -238,7 +242,7 @@ class WindSeries:
         """
         if column not in ("wind_kmh", "gust_kmh"):
             raise ValueError(f"column must be 'wind_kmh' or 'gust_kmh', got {column!r}")
-        gap = pd.Timedelta(max_gap) if max_gap is not None else 2 * self.cadence
+        gap = self.max_gap(max_gap)
         q = _as_utc_ns(times)
         t, v = self._valid(column)
         out = np.full(q.shape, np.nan)
