@@ -1,9 +1,12 @@
 """Simulator throughput: rendered + encoded frames per second, on one core.
 
 For phase1 (one tree, 30 fps) and phase2 (8 trees in view, 60 fps, moving camera) at
-1280x720 and 640x360, times scene rendering plus H.264 encoding of N seconds of video, and
-as a baseline in the same run, encoding alone of the same frames (rendered beforehand into
-memory). Target (issue #3): >= 60 fps for phase2 at 1280x720 on one core.
+1280x720 and 640x360, with the v2 look (waving grass, drifting clouds, camera shake,
+exposure flicker; x264 ultrafast with the loop filter on, CRF 23), times scene rendering
+plus H.264 encoding of N seconds of video, and as a baseline in the same run, encoding
+alone of the same frames (rendered beforehand into memory).
+Target (issue #9): >= 40 fps for phase2 at 1280x720 with 8 trees and a moving background
+on one core, deblocked preset.
 
     python benchmarks/bench_sim.py [--seconds 8]
 """
@@ -32,7 +35,9 @@ from windcam.video.writer import VideoWriter
 
 def bench(preset: str, width: int, height: int, seconds: float, tmp: Path) -> dict[str, float]:
     cfg = SimConfig(preset=preset, days=1, minutes=seconds / 60, seed=3, width=width, height=height,
-                    leaf_density_range=(1, 1))
+                    leaf_density_range=(1, 1), fps=30.0 if preset == "phase1" else 60.0, crf=23,
+                    x264_preset="ultrafast", randomize={"ground": {"grass": 1.0}, "jitter_px": (0.5, 0.5),
+                                                        "flicker": (0.003, 0.003)})
     plans = plan_days(cfg)
     syn = Synoptic(cfg, plans, dt.date(2024, 1, 1), dt.date(2024, 7, 31))
     t0 = time.perf_counter()
@@ -75,7 +80,7 @@ def main() -> None:
                 r = bench(preset, w, h, args.seconds, Path(tmp))
                 flag = ""
                 if preset == "phase2" and w == 1280:
-                    flag = "  target >= 60 fps: " + ("PASS" if r["fps"] >= 60 else "FAIL")
+                    flag = "  target >= 40 fps: " + ("PASS" if r["fps"] >= 40 else "FAIL")
                 print(f"{preset:8} {w:>4}x{h:<4} {r['trees']:5.1f} {r['fps']:18.1f} {r['encode_fps']:16.1f} "
                       f"{r['ratio']:6.2f} {r['mb']:6.1f}{flag}")
 

@@ -11,8 +11,10 @@ import yaml
 
 from windcam.sim import SimConfig, read_truth, run_sim
 
+# the first simulator's fixed look (30 fps, large crown, still camera): these tests score the
+# dataset build's filters against the truth, not the simulator's realism
 SIM = dict(preset="phase1", days=14, minutes=0.4, seed=21, width=320, height=180, occluders_per_min=4,
-           defocus_per_min=4)
+           defocus_per_min=4, randomize={"enabled": False})
 
 
 @pytest.fixture(scope="session")

@@ -19,7 +19,7 @@ def rms_tip(species: str, wind: float, leaf_density: float = 1.0, seed: int = 0)
     rng = np.random.default_rng(seed)
     n = int(300 * FPS)
     u = np.maximum(wind + turbulence(rng, n, 1 / FPS, mean_kmh=wind, sigma_kmh=0.2 * wind), 0.0)
-    m = simulate_motion(rng, u, 1 / FPS, SPECIES[species], leaf_density=leaf_density, n_branches=5)
+    m = simulate_motion(rng, u, 1 / FPS, SPECIES[species], leaf_density=leaf_density, n_patches=5)
     return float(np.sqrt(np.mean(m.crown_dx**2)))
 
 

@@ -16,7 +16,7 @@ from windcam.sim import SimConfig, read_truth, run_sim
 from windcam.sim.run import campaign, station_record, window_truth
 from windcam.weather import read_station_files
 
-CFG = dict(preset="phase1", days=3, minutes=0.2, seed=11, width=192, height=108, occluders_per_min=4,
+CFG = dict(preset="phase1", days=3, minutes=0.2, seed=11, width=192, height=108, fps=30, occluders_per_min=4,
            defocus_per_min=4)
 
 

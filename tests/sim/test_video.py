@@ -33,22 +33,25 @@ def flow_vs_wind(result) -> tuple[np.ndarray, np.ndarray]:
     return np.array(flows), np.array(winds)
 
 
-def campaign(tmp_path, species, density):
-    cfg = SimConfig(preset="phase1", days=20, minutes=0.25, seed=7, width=320, height=180, species=species,
+def campaign(tmp_path, species, density, **extra):
+    cfg = SimConfig(preset="phase1", days=20, minutes=0.25, seed=7, width=320, height=180, fps=FPS, species=species,
                     leaf_density_range=density, day_mean_range_kmh=(0.5, 50), occluders_per_min=0,
-                    defocus_per_min=0)
+                    defocus_per_min=0, **extra)
     return run_sim(cfg, tmp_path / "sim")
 
 
 def test_flow_tracks_wind_one_species_full_leaf(tmp_path):
-    flows, winds = flow_vs_wind(campaign(tmp_path, ["broadleaf"], (1.0, 1.0)))
+    """On the fixed look (one crown size, still camera) the raw flow ranks the wind closely."""
+    flows, winds = flow_vs_wind(campaign(tmp_path, ["broadleaf"], (1.0, 1.0), randomize={"enabled": False}))
     assert flows.size >= 200
     assert winds.min() < 5 and winds.max() > 45
     assert spearmanr(flows, winds).statistic >= 0.85
 
 
 def test_flow_tracks_wind_all_species_and_seasons(tmp_path):
-    flows, winds = flow_vs_wind(campaign(tmp_path, ["broadleaf", "conifer", "slender"], (0.0, 1.0)))
+    """With every species, bare to full leaf, and the randomised look (crowns 40-400 px,
+    camera shake not removed here), the raw flow still ranks the wind."""
+    flows, winds = flow_vs_wind(campaign(tmp_path, ["broadleaf", "conifer", "slender", "spruce", "palm"], (0.0, 1.0)))
     assert flows.size >= 200
     assert spearmanr(flows, winds).statistic >= 0.6
 
@@ -60,7 +63,8 @@ def test_encoder_deblocks_like_a_camera(tmp_path):
 
     def blockiness(deblock: bool) -> float:
         cfg = SimConfig(preset="phase1", days=1, minutes=0.05, seed=5, width=640, height=360, deblock=deblock,
-                        occluders_per_min=0, defocus_per_min=0, leaf_density_range=(1.0, 1.0))
+                        occluders_per_min=0, defocus_per_min=0, leaf_density_range=(1.0, 1.0),
+                        randomize={"enabled": False})
         video = run_sim(cfg, tmp_path / f"d{int(deblock)}").videos[0]
         params = MotionParams(max_frames=30)
         return inspect_motion(read_footage(video, params), [(200, 40, 440, 320)], params=params).blockiness

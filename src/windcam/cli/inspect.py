@@ -56,9 +56,43 @@ def inspect_motion_cmd(
     table.add_column("statistic", style="bold")
     for k, _ in enumerate(report.crowns):
         table.add_column(f"crown {k + 1}")
-    fields = [f for f in report.crowns[0].__dataclass_fields__ if f != "box"]
+    fields = [f for f in report.crowns[0].__dataclass_fields__ if f not in ("box", "flow_px_s")]
     for f in fields:
         table.add_row(f, *(_fmt(getattr(c, f)) for c in report.crowns))
     for f in ("background_over_crown", "camera_path_std_px", "sky_blue_minus_red", "blockiness"):
         table.add_row(f, _fmt(getattr(report, f)), *[""] * (len(report.crowns) - 1))
     console.print(table)
+
+
+@app.command("sim")
+def inspect_sim_cmd(
+    folder: Annotated[Path, typer.Argument(help="A `windcam sim` output folder (phase1 or photo).")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object per session.")] = False,
+) -> None:
+    """The statistics of every session of a simulated campaign, crown box and camera offset
+    from the truth, checked against the ranges of real footage (docs/simulator.md)."""
+    from windcam.cli._common import progress_display
+    from windcam.inspect.campaign import check_realism, inspect_sim
+
+    with progress_display("inspecting", transient=True) as progress:
+        result = inspect_sim(folder, progress=progress)
+    rows = result.sessions.to_dict(orient="records")
+    if as_json:
+        console.print_json(json.dumps({"sessions": rows, "spearman_flow_wind": result.spearman},
+                                      default=lambda v: None if v != v else v))
+        return
+    table = Table(title=f"{folder}: {len(rows)} sessions")
+    cols = ["video", "mean_wind_kmh", "light", "crown_px", "crown_flow_px_s", "coherence", "left_right_corr",
+            "low_band_share", "peak_over_median_hi", "displacement_peak_hz", "saturation", "background_over_crown",
+            "blockiness"]
+    for c in cols:
+        table.add_column(c.replace("_", " "))
+    for r in rows:
+        table.add_row(*(_fmt(r[c]) for c in cols))
+    console.print(table)
+    console.print(f"Spearman rho (2.7 s window crown flow vs true wind): {result.spearman:.3f}")
+    misses = check_realism(result)
+    for line in misses:
+        console.print(f"outside the real range: {line}")
+    if not misses:
+        console.print("every statistic within the ranges of real footage")

@@ -12,13 +12,16 @@ from windcam.cli._common import console, pair, progress_display
 
 def sim(
     out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")],
-    preset: Annotated[Optional[str], typer.Option("--preset", help="phase1 | phase2 | vehicle-turns.")] = None,
+    preset: Annotated[Optional[str], typer.Option("--preset", help="phase1 | phase2 | vehicle-turns | photo.")] = None,
+    backdrop: Annotated[Optional[Path], typer.Option(
+        "--backdrop", help="photo preset: an image, or a video whose first frame is animated.")] = None,
     days: Annotated[Optional[int], typer.Option("--days", help="Recording days.")] = None,
     minutes: Annotated[Optional[float], typer.Option("--minutes", help="Minutes per session.")] = None,
     seed: Annotated[Optional[int], typer.Option("--seed", help="Random seed.")] = None,
     fps: Annotated[Optional[float], typer.Option("--fps", help="Frame rate (default 30 / 60).")] = None,
     size: Annotated[Optional[str], typer.Option("--size", help="WIDTHxHEIGHT, e.g. 1280x720.")] = None,
-    species: Annotated[Optional[str], typer.Option("--species", help="Comma list: broadleaf,conifer,slender.")] = None,
+    species: Annotated[Optional[str], typer.Option(
+        "--species", help="Comma list of broadleaf, conifer, slender, spruce, palm.")] = None,
     season: Annotated[Optional[str], typer.Option("--season", help="Leaf density first,last day, e.g. 0,1.")] = None,
     ti: Annotated[Optional[float], typer.Option("--ti", help="Turbulence intensity at the trees.")] = None,
     trees: Annotated[Optional[int], typer.Option("--trees", help="Trees in view (phase2).")] = None,
@@ -33,8 +36,9 @@ def sim(
     from windcam.sim import SimConfig, run_sim
 
     cfg = load_config(config, SimConfig) if config else SimConfig()
-    flags: dict[str, object] = {"preset": preset, "days": days, "minutes": minutes, "seed": seed, "fps": fps,
-                                "turbulence_intensity": ti, "n_trees": trees, "start_date": start_date}
+    flags: dict[str, object] = {"preset": preset, "backdrop": backdrop, "days": days, "minutes": minutes,
+                                "seed": seed, "fps": fps, "turbulence_intensity": ti, "n_trees": trees,
+                                "start_date": start_date}
     if size is not None:
         flags["width"], flags["height"] = pair(size, "--size", int)
     if species is not None:

@@ -31,7 +31,7 @@ method (camera shake, coherent crowns, moving backgrounds). Definitions (also in
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import cv2
@@ -142,6 +142,8 @@ class CrownStats:
     saturation: float
     value: float
     value_std: float
+    #: Mean crown flow of each frame pair, px/s (not written by ``to_dict``).
+    flow_px_s: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False, compare=False)
 
 
 @dataclass(frozen=True)
@@ -159,7 +161,10 @@ class MotionReport:
     blockiness: float
 
     def to_dict(self) -> dict[str, object]:
-        return asdict(self)
+        out = asdict(self)
+        for crown in out["crowns"]:
+            crown.pop("flow_px_s", None)
+        return out
 
 
 def _scaled(box: Box, scale: float, shape: tuple[int, int]) -> Box:
@@ -315,7 +320,7 @@ def inspect_motion(footage: Footage, crowns: list[Box], *, static: Box | None = 
         sat, val, val_std = _colour(acc, hsv)
         stats.append(CrownStats(tuple(acc.box), int(acc.mask.sum()), float(np.mean(acc.mag)) * fps,
                                 float(np.mean(acc.moving)), float(np.mean(acc.coh)), lr, share, peak_med, peak_hz,
-                                slope, sat, val, val_std))
+                                slope, sat, val, val_std, np.asarray(acc.mag) * fps))
     crown_flow = float(np.mean([np.mean(a.mag) for a in accs]))
     cam_std = float(path[:, 0].std() + path[:, 1].std()) / s if (static is not None or camera_px is not None) \
         else math.nan

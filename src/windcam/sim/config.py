@@ -3,19 +3,19 @@
 from __future__ import annotations
 
 import datetime as dt
+from pathlib import Path
 from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
 from windcam.clips.spec import ClipSpec
 from windcam.config import StageConfig
+from windcam.sim.look import RandomizeConfig, X264Preset
 
 __all__ = ["PRESET_DEFAULTS", "SimConfig", "StationSimConfig"]
 
-Preset = Literal["phase1", "phase2", "vehicle-turns"]
-#: libx264's speed presets (fastest first).
-X264Preset = Literal["ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow",
-                     "placebo"]
+Preset = Literal["phase1", "phase2", "vehicle-turns", "photo"]
+SpeciesName = Literal["broadleaf", "conifer", "slender", "spruce", "palm"]
 
 #: Defaults that depend on the preset (used where a field is left as None).
 PRESET_DEFAULTS: dict[str, dict[str, object]] = {
@@ -23,6 +23,7 @@ PRESET_DEFAULTS: dict[str, dict[str, object]] = {
     "phase2": {"fps": 60.0, "n_trees": 8, "species": ["broadleaf", "conifer", "slender"], "vehicle_speed_mps": 6.0},
     "vehicle-turns": {"fps": 60.0, "n_trees": 8, "species": ["broadleaf", "conifer", "slender"],
                       "vehicle_speed_mps": 6.0},
+    "photo": {"fps": 30.0, "n_trees": 12, "species": ["broadleaf"], "vehicle_speed_mps": 0.0},
 }
 
 
@@ -44,15 +45,18 @@ class StationSimConfig(StageConfig):
 class SimConfig(StageConfig):
     """A synthetic recording campaign: days, sessions, trees, camera, station."""
 
-    preset: Preset = Field("phase1", description="phase1: tripod, one tree, 30 fps; phase2: vehicle, "
-                           "3-12 crowns, 60 fps; vehicle-turns: phase2 with turns and speed changes.")
+    preset: Preset = Field("phase1", description="phase1: tripod, one tree; phase2: vehicle, 3-12 crowns; "
+                           "vehicle-turns: phase2 with turns and speed changes; photo: animate the vegetation of "
+                           "a real still (backdrop).")
+    backdrop: Path | None = Field(None, description="photo preset: an image, or a video whose first frame is used.")
     days: int = Field(3, ge=1, le=400, description="Recording days (non-consecutive, across the season).")
     minutes: float = Field(3.0, gt=0, le=240, description="Length of each day's session, minutes.")
     seed: int = Field(42, ge=0, description="Seed of every random choice.")
-    fps: float | None = Field(None, gt=0, le=240, description="Frame rate; default 30 (phase1) or 60.")
+    fps: float | None = Field(None, gt=0, le=240, description="Frame rate; default: drawn per session from "
+                                                             "randomize.fps (or 30 / 60 with randomize off).")
     width: int = Field(1280, ge=64, le=7680, description="Frame width, pixels (even).")
     height: int = Field(720, ge=64, le=4320, description="Frame height, pixels (even).")
-    species: list[Literal["broadleaf", "conifer", "slender"]] | None = Field(
+    species: list[SpeciesName] | None = Field(
         None, description="Species to draw trees from; default broadleaf (phase1) or all.")
     leaf_density_range: tuple[float, float] = Field(
         (0.0, 1.0), description="Leaf density on the first and last recording day (0 bare, 1 full leaf).")
@@ -67,14 +71,19 @@ class SimConfig(StageConfig):
     vehicle_speed_mps: float | None = Field(None, ge=0, le=40, description="Vehicle speed, m/s (0: fixed camera).")
     occluders_per_min: float = Field(0.5, ge=0, le=20, description="Passers-by per minute (phase1 quality tests).")
     defocus_per_min: float = Field(0.5, ge=0, le=20, description="Defocus episodes per minute.")
-    noise_sigma: float = Field(1.0, ge=0, le=20, description="Sensor noise, grey levels (1σ).")
-    crf: int = Field(23, ge=0, le=51, description="x264 constant rate factor.")
-    x264_preset: X264Preset = Field("ultrafast",
-                                    description="x264 speed preset (ultrafast: 720p60 above 60 fps, one core).")
-    deblock: bool = Field(True, description="x264 loop filter on (real cameras' encoders deblock; ultrafast alone "
-                                            "does not, which leaves 8-px block edges: blockiness 1.35 vs 1.09).")
+    noise_sigma: float | None = Field(None, ge=0, le=20, description="Sensor noise, grey levels (1σ); default: "
+                                                                     "drawn from randomize.noise_sigma.")
+    crf: int | None = Field(None, ge=0, le=51, description="x264 constant rate factor; default: drawn from "
+                                                           "randomize.crf.")
+    x264_preset: X264Preset | None = Field(None, description="x264 speed preset; default: drawn from "
+                                                             "randomize.x264_presets.")
+    deblock: bool = Field(True, description="x264 loop filter on, strength +2 (real cameras' encoders deblock; "
+                                            "ultrafast alone does not, which leaves 8-px block edges: blockiness "
+                                            "up to 1.4 vs 0.93-1.05).")
     threads: int = Field(1, ge=1, le=64, description="Encoder threads.")
     station: StationSimConfig = Field(default_factory=StationSimConfig)
+    randomize: RandomizeConfig = Field(default_factory=RandomizeConfig,
+                                       description="Per-session ranges of look, camera and encoding.")
     clip: ClipSpec = Field(default_factory=ClipSpec,
                            description="Windows of the truth and the floor: the ClipSpec your dataset uses.")
     split: tuple[float, float, float] = Field(
@@ -106,6 +115,8 @@ class SimConfig(StageConfig):
         lo, hi = self.day_mean_range_kmh
         if not 0 <= lo <= hi:
             raise ValueError(f"day_mean_range_kmh must satisfy 0 <= low <= high, got {self.day_mean_range_kmh}")
+        if self.preset == "photo" and self.backdrop is None:
+            raise ValueError("preset photo animates a real still: give backdrop (an image or a video)")
         if self.preset == "phase1" and self.n_trees not in (None, 1):
             raise ValueError(f"n_trees = {self.n_trees}: phase1 films one tree; n_trees applies to phase2 and "
                              "vehicle-turns")
@@ -113,7 +124,7 @@ class SimConfig(StageConfig):
 
     def x264_options(self) -> dict[str, str]:
         """libx264 options beyond preset and CRF (the loop filter, see ``deblock``)."""
-        return {"deblock": "0:0"} if self.deblock else {}
+        return {"deblock": "2:2"} if self.deblock else {}
 
     def resolved(self, key: str) -> object:
         """A preset-dependent field: its value, or the preset's default when left as None."""

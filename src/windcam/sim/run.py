@@ -31,22 +31,10 @@ from windcam._io import check_image_path, save_figure_atomic, write_bytes_atomic
 from windcam.clips import SPLITS, ClipSpec, split_days
 from windcam.errors import ConfigError
 from windcam.progress import Progress, ProgressUpdate
+from windcam.sim.build import build_scene, rng_for, session_look
 from windcam.sim.config import SimConfig
-from windcam.sim.scene import (
-    Background,
-    CameraPath,
-    Defocus,
-    Occluder,
-    Scene,
-    SceneTree,
-    make_occluder_sprite,
-    project,
-    render,
-    truth_table,
-)
-from windcam.sim.trees import SPECIES, make_sprite, simulate_motion
-from windcam.sim.wind import correlated_turbulence, turbulence
-from windcam.timeutil import iso_utc
+from windcam.sim.scene import project, render, truth_table
+from windcam.sim.wind import turbulence
 from windcam.video.writer import VideoWriter
 from windcam.weather.eccc import write_bulk_hourly_v4
 from windcam.weather.lst import lst_offset_from_coords
@@ -55,14 +43,8 @@ from windcam.weather.series import StationInfo, WindSeries
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["DayPlan", "SimResult", "Synoptic", "compute_floor", "plan_days", "read_truth", "run_sim", "window_truth",
-           "write_truth"]
-
-
-
-def rng_for(seed: int, *keys: int) -> np.random.Generator:
-    """An independent generator for one part of the simulation (order-independent)."""
-    return np.random.default_rng([seed, *keys])
+__all__ = ["DayPlan", "SimResult", "Synoptic", "build_scene", "compute_floor", "plan_days", "read_truth", "run_sim",
+           "window_truth", "write_truth"]
 
 
 @dataclass(frozen=True)
@@ -227,208 +209,6 @@ def station_record(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_h
     return StationRecord(hourly, pd.concat(raw_parts).sort_index(), ten)
 
 
-@dataclass(frozen=True)
-class SessionSpec:
-    """What a session's scene was built from (for scene.json)."""
-
-    video: str
-    start_utc: str
-    n_frames: int
-    fps: float
-    trees: list[dict[str, object]]
-    occluders: list[dict[str, float]]
-    defocus: list[dict[str, float]]
-
-
-def _episodes(rng: np.random.Generator, rate_per_min: float, minutes: float, n_frames: int,
-              fps: float, dur_s: tuple[float, float]) -> list[tuple[int, int]]:
-    count = int(rng.poisson(rate_per_min * minutes))
-    out = []
-    for _ in range(count):
-        length = int(rng.uniform(*dur_s) * fps)
-        start = int(rng.integers(0, max(n_frames - length, 1)))
-        if all(start >= e + fps or start + length + fps <= s for s, e in out):  # keep episodes apart
-            out.append((start, start + length))
-    return sorted(out)
-
-
-@dataclass(frozen=True)
-class SceneParams:
-    """The fixed geometry and event constants of a scene (all documented in docs/simulator.md).
-
-    Lengths in metres, image quantities as fractions of the frame, times in seconds.
-    """
-
-    #: Phase 1 (tripod): focal length / frame width, tree distance, crown height / frame height
-    #: (scale range), and the height of the camera above the ground at the trunk.
-    tripod_focal_frac: float = 0.9
-    tripod_depth_m: float = 15.0
-    tripod_crown_frac: float = 0.6
-    tripod_crown_scale: tuple[float, float] = (0.92, 1.08)
-    tripod_ground_y_frac: float = 0.93
-    tripod_camera_height_m: float = 1.6
-    #: Phase 2 (vehicle): focal / width, horizon height / frame height, tree depths, crown
-    #: heights, and the cap on a crown's image height (fraction of the frame).
-    vehicle_focal_frac: float = 0.8
-    vehicle_horizon_frac: float = 0.55
-    vehicle_depth_m: tuple[float, float] = (16.0, 45.0)
-    vehicle_crown_m: tuple[float, float] = (3.5, 7.0)
-    vehicle_crown_cap_frac: float = 0.62
-    #: Tree spacing jitter (fraction of the spacing).
-    spacing_jitter: float = 0.3
-    #: vehicle-turns: relative speed swing, speed-change period, heading swing (rad), turn period.
-    turn_speed_swing: float = 0.4
-    turn_speed_period_s: tuple[float, float] = (20.0, 40.0)
-    turn_heading_rad: float = 0.25
-    turn_period_s: tuple[float, float] = (15.0, 30.0)
-    #: Passers-by (s in view) and defocus episodes (s, blur σ in px at 720 p).
-    occluder_s: tuple[float, float] = (1.0, 1.6)
-    defocus_s: tuple[float, float] = (1.5, 4.0)
-    defocus_sigma_px_720: tuple[float, float] = (8.0, 12.0)
-    #: Lighting: slow gain drift amplitude and period, cloud-shadow depth and width (1σ).
-    light_drift: float = 0.03
-    light_period_s: tuple[float, float] = (20.0, 60.0)
-    cloud_depth: float = 0.12
-    cloud_width_s: tuple[float, float] = (3.0, 8.0)
-    #: Frames of pre-drawn sensor noise cycled through.
-    noise_bank: int = 5
-
-
-SCENE = SceneParams()
-
-
-def _tripod(cfg: SimConfig, rng: np.random.Generator, n: int) -> tuple[CameraPath, list[tuple[float, float, float]]]:
-    """Phase 1: a fixed camera and one tree straight ahead."""
-    p = SCENE
-    focal = p.tripod_focal_frac * cfg.width
-    crown_px = p.tripod_crown_frac * cfg.height * rng.uniform(*p.tripod_crown_scale)
-    horizon = p.tripod_ground_y_frac * cfg.height - focal * p.tripod_camera_height_m / p.tripod_depth_m
-    cam = CameraPath(np.zeros(n), np.zeros(n), np.zeros(n), focal, horizon)
-    return cam, [(0.0, p.tripod_depth_m, crown_px)]
-
-
-def _vehicle_path(cfg: SimConfig, rng: np.random.Generator, t_rel: np.ndarray, fps: float) -> CameraPath:
-    """Phase 2: a camera looking sideways from a vehicle (straight, or turning for vehicle-turns)."""
-    p = SCENE
-    speed = float(cfg.resolved("vehicle_speed_mps"))  # type: ignore[arg-type]
-    if cfg.preset == "vehicle-turns":
-        v = speed * (1 + p.turn_speed_swing * np.sin(2 * np.pi * t_rel / rng.uniform(*p.turn_speed_period_s)
-                                                     + rng.uniform(0, 6)))
-        heading = p.turn_heading_rad * np.sin(2 * np.pi * t_rel / rng.uniform(*p.turn_period_s) + rng.uniform(0, 6))
-        heading *= np.clip(np.sin(2 * np.pi * t_rel / 60.0) * 3, -1, 1) ** 2
-    else:
-        v = np.full(t_rel.size, speed)
-        heading = np.zeros(t_rel.size)
-    x = np.concatenate([[0.0], np.cumsum(v * np.cos(heading) / fps)[:-1]])
-    z = np.concatenate([[0.0], np.cumsum(v * np.sin(heading) / fps)[:-1]])
-    return CameraPath(x, z, heading, p.vehicle_focal_frac * cfg.width, p.vehicle_horizon_frac * cfg.height)
-
-
-def _roadside(cfg: SimConfig, rng: np.random.Generator, cam: CameraPath) -> list[tuple[float, float, float]]:
-    """Trees along the road: (x m, depth m, crown px), spaced so ``n_trees`` are in view."""
-    p = SCENE
-    n_view = int(cfg.resolved("n_trees"))  # type: ignore[arg-type]
-    lo, hi = p.vehicle_depth_m
-    view_m = cfg.width * (lo + hi) / 2 / cam.focal_px
-    spacing = view_m / n_view
-    base = np.arange(cam.x_m.min() - view_m, cam.x_m.max() + view_m, spacing)
-    positions = base + rng.uniform(-p.spacing_jitter, p.spacing_jitter, base.size) * spacing
-    layout = []
-    for px in positions:
-        d = rng.uniform(lo, hi)
-        crown_m = rng.uniform(*p.vehicle_crown_m)
-        crown_px = min(cam.focal_px * crown_m / d, p.vehicle_crown_cap_frac * cfg.height)
-        layout.append((float(px), float(d), float(crown_px)))
-    return layout
-
-
-def _trees(cfg: SimConfig, plan: DayPlan, syn: Synoptic, layout: list[tuple[float, float, float]],
-           t_abs: np.ndarray, fps: float) -> tuple[list[SceneTree], list[dict[str, object]]]:
-    """Each tree's species, sprite, local wind (shared + own turbulence) and motion."""
-    seed = cfg.seed
-    species_pool = list(cfg.resolved("species"))  # type: ignore[arg-type]
-    u_syn = syn.at(t_abs)
-    mean_u = float(np.mean(u_syn))
-    turb = correlated_turbulence(rng_for(seed, 11, plan.index), len(layout), t_abs.size, 1 / fps, mean_kmh=mean_u,
-                                 sigma_kmh=cfg.turbulence_intensity * max(mean_u, 0.5),
-                                 correlation=cfg.tree_correlation)
-    trees, specs = [], []
-    for k, (px, depth, crown_px) in enumerate(layout):
-        trng = rng_for(seed, 12, plan.index, k)
-        sp = SPECIES[species_pool[int(trng.integers(0, len(species_pool)))]]
-        wind = np.maximum(u_syn + turb[k] * (u_syn / max(mean_u, 0.5)), 0.0)
-        sprite = make_sprite(trng, sp, crown_px=crown_px, leaf_density=plan.leaf_density)
-        motion = simulate_motion(trng, wind, 1 / fps, sp, leaf_density=plan.leaf_density,
-                                 n_branches=max(sprite.branch_blobs.shape[0], 1), vogel=cfg.vogel_exponent)
-        trees.append(SceneTree(k, sp.name, px, depth, sprite, motion, wind, plan.leaf_density, depth))
-        specs.append({"tree_id": k, "species": sp.name, "x_m": round(px, 4), "depth_m": round(depth, 4),
-                      "crown_px": round(crown_px, 3), "f_crown_hz": sp.f_crown_hz,
-                      "leaf_density": round(plan.leaf_density, 4), "mean_wind_kmh": round(float(wind.mean()), 4)})
-    return trees, specs
-
-
-def _quality_events(cfg: SimConfig, erng: np.random.Generator, n: int,
-                    fps: float) -> tuple[list[Occluder], list[Defocus]]:
-    """Passers-by walking across the view and defocus episodes (exercise the quality filters)."""
-    p = SCENE
-    W, H = cfg.width, cfg.height
-    occluders = []
-    for s, e in _episodes(erng, cfg.occluders_per_min, cfg.minutes, n, fps, p.occluder_s):
-        sprite = make_occluder_sprite(erng, H)
-        sw = sprite.shape[1]
-        leftward = bool(erng.integers(0, 2))
-        speed_px = (W + sw) / (e - s) * (-1 if leftward else 1)
-        top = -int(0.1 * sprite.shape[0])  # head at the top edge: head to thighs in view
-        occluders.append(Occluder(s, e, float(W if leftward else -sw), float(speed_px), sprite, top))
-    defocus = [Defocus(s, e, float(erng.uniform(*p.defocus_sigma_px_720) * H / 720))  # autofocus lost
-               for s, e in _episodes(erng, cfg.defocus_per_min, cfg.minutes, n, fps, p.defocus_s)]
-    return occluders, defocus
-
-
-def _lighting(cfg: SimConfig, lrng: np.random.Generator, t_rel: np.ndarray) -> np.ndarray:
-    """Per-frame brightness gain: a slow drift plus passing cloud shadows."""
-    p = SCENE
-    gain = 1.0 + p.light_drift * np.sin(2 * np.pi * t_rel / lrng.uniform(*p.light_period_s) + lrng.uniform(0, 6))
-    for _ in range(int(lrng.poisson(cfg.minutes))):
-        c = lrng.uniform(0, t_rel[-1] + 1e-9)
-        gain -= p.cloud_depth * np.exp(-0.5 * ((t_rel - c) / lrng.uniform(*p.cloud_width_s)) ** 2)
-    return gain
-
-
-def _noise_bank(cfg: SimConfig, nrng: np.random.Generator) -> np.ndarray | None:
-    """Pre-drawn sensor noise frames as (positive, negative) uint8 parts, or None."""
-    if cfg.noise_sigma <= 0:
-        return None
-    bank = nrng.normal(0, cfg.noise_sigma, (SCENE.noise_bank, cfg.height, cfg.width, 3))
-    return np.stack([np.clip(bank, 0, 255), np.clip(-bank, 0, 255)], axis=1).round().astype(np.uint8)
-
-
-def build_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Scene, SessionSpec]:
-    """Build the scene of one recording session (no rendering yet)."""
-    seed = cfg.seed
-    fps = float(cfg.resolved("fps"))  # type: ignore[arg-type]
-    n = int(round(cfg.minutes * 60 * fps))
-    rng = rng_for(seed, 10, plan.index)
-    t_rel = np.arange(n) / fps
-    if cfg.preset == "phase1":
-        cam, layout = _tripod(cfg, rng, n)
-    else:
-        cam = _vehicle_path(cfg, rng, t_rel, fps)
-        layout = _roadside(cfg, rng, cam)
-    trees, specs = _trees(cfg, plan, syn, layout, plan.start_utc.value / 1e9 + t_rel, fps)
-    occluders, defocus = _quality_events(cfg, rng_for(seed, 13, plan.index), n, fps)
-    gain = _lighting(cfg, rng_for(seed, 14, plan.index), t_rel)
-    noise = _noise_bank(cfg, rng_for(seed, 15, plan.index))
-    background = Background(rng_for(seed, 16, plan.index), cfg.width, cfg.height, cam.horizon_y)
-    scene = Scene(cfg.width, cfg.height, fps, n, cam, trees, background, gain, occluders, defocus, noise,
-                  plan.start_utc)
-    spec = SessionSpec(
-        plan.start_utc.strftime("%Y%m%dT%H%M%SZ") + ".mp4", iso_utc(plan.start_utc), n, fps, specs,
-        [{"start_frame": o.start, "end_frame": o.end, "speed_px_per_frame": round(o.speed_px, 4)} for o in occluders],
-        [{"start_frame": d.start, "end_frame": d.end, "sigma_px": round(d.sigma_px, 4)} for d in defocus])
-    return scene, spec
-
-
 def window_truth(truth: pd.DataFrame, fps: float, n_frames: int, *, clip: ClipSpec | None = None,
                  min_visible: float = 0.5) -> pd.DataFrame:
     """True mean local wind per window of ``clip`` (over the frames the window spans and the
@@ -580,7 +360,7 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
     yolo = _YoloExport(Path(export_yolo), plans, cfg.split) if export_yolo else None
     previews: list[tuple[np.ndarray, pd.DataFrame]] = []
     videos, truths, sessions, windows = [], [], [], []
-    total = sum(int(round(cfg.minutes * 60 * float(cfg.resolved("fps")))) for _ in plans)  # type: ignore[arg-type]
+    total = sum(int(round(cfg.minutes * 60 * session_look(cfg, p).fps)) for p in plans)
     done = 0
     for plan in plans:
         scene, spec = build_scene(cfg, plan, syn)
@@ -591,8 +371,9 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
         want_preview = preview is not None and not previews
         preview_at = set(np.linspace(0, scene.n_frames - 1, 6).astype(int)) if want_preview else set()
         by_frame = truth.groupby("frame") if (yolo or want_preview) else None
-        with VideoWriter(video_path, width=scene.width, height=scene.height, fps=scene.fps, crf=cfg.crf,
-                         preset=cfg.x264_preset, threads=cfg.threads,
+        look = spec.look
+        with VideoWriter(video_path, width=scene.width, height=scene.height, fps=scene.fps, crf=int(look["crf"]),
+                         preset=str(look["x264_preset"]), threads=cfg.threads,
                          x264_options=cfg.x264_options()) as writer:
             for i, frame in enumerate(render(scene, proj)):
                 writer.write(frame)

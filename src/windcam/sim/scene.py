@@ -1,10 +1,15 @@
 """Compose frames: background with clouds and parallax, bending trees, occluders, defocus,
-lighting drift and sensor noise, seen through a pinhole camera that may move.
+exposure and sensor noise, seen through a pinhole camera that may move, shake and pan.
 
 The camera looks along +z (sideways out of a vehicle that drives along +x). A tree at
 world ``(x, z)`` seen from camera position ``(cx, cz)`` with heading ``ψ`` has camera
 coordinates ``lateral = dx cos ψ − dz sin ψ`` and ``forward = dx sin ψ + dz cos ψ``;
 its image column is ``W/2 + f · lateral / forward`` and its scale ``f / forward``.
+
+Camera shake and pans (small rotations) translate the whole image: frames are drawn on a
+canvas ``margin`` px larger on each side and the output is the canvas shifted by the
+per-frame offset ``cam_px`` (content displacement from frame 0, positive = right/down),
+bilinearly, so the truth's boxes move by exactly that offset.
 """
 
 from __future__ import annotations
@@ -17,11 +22,14 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from windcam.sim.trees import TreeMotion, TreeSprite, displacement
+from windcam.sim.background import Background
+from windcam.sim.sprites import TreeSprite, displacement
+from windcam.sim.trees import TreeMotion
 
 __all__ = [
     "Background",
     "CameraPath",
+    "GroundWave",
     "Defocus",
     "Occluder",
     "Projection",
@@ -82,6 +90,21 @@ class Defocus:
     sigma_px: float
 
 
+@dataclass(frozen=True)
+class GroundWave:
+    """Waving grass or crops: a gust pattern (px per unit, one value per strip column) that
+    travels ``speed_px`` per frame, scaled by ``amp_px`` (per frame)."""
+
+    line: np.ndarray
+    amp_px: np.ndarray
+    speed_px: float
+
+    def at(self, i: int, width: int, offset: float) -> np.ndarray:
+        p = self.line.size
+        x = (np.arange(width) + offset - self.speed_px * i) % p
+        return (np.interp(x, np.arange(p), self.line, period=p) * self.amp_px[i]).astype(np.float32)
+
+
 @dataclass
 class Scene:
     """Everything needed to render one video."""
@@ -96,8 +119,20 @@ class Scene:
     gain: np.ndarray  # lighting gain per frame
     occluders: list[Occluder] = field(default_factory=list)
     defocus: list[Defocus] = field(default_factory=list)
-    noise: np.ndarray | None = None  # (k, h, w, 3) int8 bank of sensor noise
+    noise: np.ndarray | None = None  # (k, 2, h + 16, w + 16, 3) uint8 bank of sensor noise (+, -)
+    noise_pick: np.ndarray | None = None  # (n, 3) int: bank index, row and column offset per frame
     t0_utc: pd.Timestamp | None = None
+    cam_px: np.ndarray | None = None  # (n, 2) content displacement from frame 0 (shake + pans), px
+    cloud_px: float = 0.08  # cloud drift, px per frame
+    wave: GroundWave | None = None
+    placement: Projection | None = None  # fixed placement (photo mode) instead of the pinhole projection
+
+    @property
+    def margin(self) -> int:
+        """Canvas margin, px, so that shifting by ``cam_px`` never exposes an edge."""
+        if self.cam_px is None:
+            return 0
+        return int(math.ceil(float(np.abs(self.cam_px).max(initial=0.0)))) + 2
 
 
 @dataclass(frozen=True)
@@ -109,69 +144,6 @@ class Projection:
     scale: np.ndarray  # (n_trees, n) image scale relative to the sprite
     forward_m: np.ndarray  # (n_trees, n)
     visible: np.ndarray  # (n_trees, n) bool: any part of the sprite in the frame
-
-
-class Background:
-    """Sky with drifting clouds, a distant tree line and ground, as periodic strips."""
-
-    def __init__(self, rng: np.random.Generator, width: int, height: int, horizon_y: float) -> None:
-        self.width, self.height = width, height
-        period = 2 * width
-        self.period = period
-        hy = int(np.clip(horizon_y, 0.2 * height, 0.85 * height))
-        hills_top = max(hy - int(0.08 * height), 1)
-        self.rows = (hills_top, hy)
-        y = np.linspace(0, 1, hills_top, dtype=np.float32)[:, None, None]
-        top = np.array([70, 120, 200], np.float32)
-        low = np.array([175, 200, 230], np.float32)
-        sky = top * (1 - y) + low * y
-        clouds = self._noise(rng, (hills_top, period), scale=max(height / 12, 4))
-        clouds = np.clip((clouds - 0.2) * 1.6, 0, 1)[..., None]
-        sky = sky * (1 - 0.8 * clouds) + np.array([240, 242, 245], np.float32) * 0.8 * clouds
-        self.sky = np.ascontiguousarray(np.broadcast_to(sky, (hills_top, period, 3)).astype(np.uint8))
-        # tree line: a dark bumpy silhouette over a hazy band
-        band_h = hy - hills_top
-        xs = np.arange(period)
-        ridge = (0.45 + 0.25 * np.sin(2 * np.pi * xs / period * 7 + rng.uniform(0, 6))
-                 + 0.2 * self._noise(rng, (1, period), scale=12)[0]) * band_h
-        rows = np.arange(band_h)[:, None]
-        mask = (rows >= band_h - ridge[None, :]).astype(np.float32)[..., None]
-        haze = np.array([150, 175, 200], np.float32)
-        treeline = np.array([55, 80, 55], np.float32) * (0.8 + 0.4 * self._noise(rng, (band_h, period), 3)[..., None])
-        sky_band = np.broadcast_to(low, (band_h, period, 3))
-        self.hills = (sky_band * (1 - mask) + (treeline * 0.6 + haze * 0.4) * mask).astype(np.uint8)
-        g_h = height - hy
-        grass = self._noise(rng, (g_h, period), scale=2.0)[..., None]
-        patches = self._noise(rng, (g_h, period), scale=25.0)[..., None]
-        base = np.array([85, 120, 55], np.float32) * (0.75 + 0.35 * patches)
-        self.ground = np.clip(base * (0.8 + 0.4 * grass), 0, 255).astype(np.uint8)
-
-    @staticmethod
-    def _noise(rng: np.random.Generator, shape: tuple[int, int], scale: float) -> np.ndarray:
-        """Smooth noise in [0, 1], periodic enough for tiling (blurred with wrap-around)."""
-        z = rng.standard_normal(shape).astype(np.float32)
-        w = shape[1]
-        # blur three copies side by side and keep the middle: a circular blur, so strips tile
-        z = cv2.GaussianBlur(np.hstack([z, z, z]), (0, 0), scale, borderType=cv2.BORDER_REFLECT)[:, w: 2 * w]
-        z -= z.min()
-        return z / max(float(z.max()), 1e-6)
-
-    @staticmethod
-    def _copy(dst: np.ndarray, strip: np.ndarray, offset: float) -> None:
-        p = strip.shape[1]
-        w = dst.shape[1]
-        o = int(offset) % p
-        first = min(w, p - o)
-        dst[:, :first] = strip[:, o: o + first]
-        if first < w:
-            dst[:, first:] = strip[:, : w - first]
-
-    def fill(self, out: np.ndarray, *, sky_px: float, hills_px: float, ground_px: float) -> None:
-        """Write the background into ``out`` (h, w, 3) with each layer shifted by its offset."""
-        a, b = self.rows
-        self._copy(out[:a], self.sky, sky_px)
-        self._copy(out[a:b], self.hills, hills_px)
-        self._copy(out[b:], self.ground, ground_px)
 
 
 def make_occluder_sprite(rng: np.random.Generator, frame_h: int) -> np.ndarray:
@@ -207,6 +179,8 @@ def make_occluder_sprite(rng: np.random.Generator, frame_h: int) -> np.ndarray:
 
 def project(scene: Scene) -> Projection:
     """Where every tree appears in every frame (vectorised over trees and frames)."""
+    if scene.placement is not None:
+        return scene.placement
     cam = scene.camera
     xs = np.array([t.x_m for t in scene.trees])[:, None]
     zs = np.array([t.depth_m for t in scene.trees])[:, None]
@@ -247,6 +221,9 @@ def _crown_boxes(scene: Scene, proj: Projection) -> np.ndarray:
         out[k, :, 1] = top
         out[k, :, 2] = right + np.maximum(tip, 0)
         out[k, :, 3] = bottom
+    if scene.cam_px is not None:
+        out[..., [0, 2]] += scene.cam_px[None, :, 0, None]
+        out[..., [1, 3]] += scene.cam_px[None, :, 1, None]
     return out
 
 
@@ -276,6 +253,7 @@ def truth_table(scene: Scene, proj: Projection | None = None) -> pd.DataFrame:
     defocus = np.zeros(n)
     for d in scene.defocus:
         defocus[d.start:min(d.end, n)] = d.sigma_px
+    cam = scene.cam_px if scene.cam_px is not None else np.zeros((n, 2))
     rows = []
     for k, t in enumerate(scene.trees):
         vis = proj.visible[k]
@@ -303,6 +281,7 @@ def truth_table(scene: Scene, proj: Projection | None = None) -> pd.DataFrame:
             "visible_frac": np.where(full > 0, area / full, 0.0),
             "tip_dx_px": t.motion.crown_dx[vis] * sc,
             "tip_dy_px": t.motion.crown_dy[vis] * sc,
+            "cam_dx_px": cam[vis, 0], "cam_dy_px": cam[vis, 1],
             "occluded_frac": np.where(area > 0, inter / np.maximum(area, 1e-9), 0.0),
             "occluder_x1": occ_box[vis, 0], "occluder_x2": occ_box[vis, 2],
             "occluder_cover": occ_cover[vis],
@@ -332,14 +311,84 @@ def _composite(frame: np.ndarray, rgba: np.ndarray, x: int, y: int) -> None:
     cv2.add(fg, bg, dst=dst)
 
 
+def _shift(canvas: np.ndarray, d: np.ndarray, margin: int, size: tuple[int, int], buf: np.ndarray) -> np.ndarray:
+    """The output frame: ``canvas`` seen with the content displaced by ``d`` (px), bilinear."""
+    W, H = size
+    sx, sy = margin - float(d[0]), margin - float(d[1])
+    ix, iy = math.floor(sx), math.floor(sy)
+    fx, fy = sx - ix, sy - iy
+    if fx < 1e-3 and fy < 1e-3:
+        return np.ascontiguousarray(canvas[iy: iy + H, ix: ix + W])
+    k = np.array([[(1 - fx) * (1 - fy), fx * (1 - fy)], [(1 - fx) * fy, fx * fy]], np.float32)
+    cv2.filter2D(canvas[iy: iy + H + 1, ix: ix + W + 1], -1, k, dst=buf, anchor=(0, 0),
+                 borderType=cv2.BORDER_REPLICATE)
+    return np.ascontiguousarray(buf[:H, :W])
+
+
+def _draw_tree(canvas: np.ndarray, t: SceneTree, i: int, left: float, top: float, sc: float) -> None:
+    """Bend tree ``t`` for frame ``i`` and composite it with its sprite's top-left at
+    (``left``, ``top``) canvas px, scaled by ``sc``."""
+    sp = t.sprite
+    H, W = canvas.shape[:2]
+    sh, sw = sp.rgba.shape[:2]
+    dxc, dyc = displacement(sp, t.motion, i)
+    ix, iy = math.floor(left), math.floor(top)
+    fx, fy = (left - ix) / sc, (top - iy) / sc
+    # relative maps: each output pixel samples the sprite at (x - dx - fx, y - dy - fy)
+    dxc += np.float32(fx)
+    dyc += np.float32(fy)
+    np.negative(dxc, out=dxc)
+    np.negative(dyc, out=dyc)
+    mx = cv2.resize(dxc, (sw, sh), interpolation=cv2.INTER_LINEAR)
+    my = cv2.resize(dyc, (sw, sh), interpolation=cv2.INTER_LINEAR)
+    if abs(sc - 1.0) <= 0.01:
+        # warp only the part of the sprite that lands inside the canvas; relative maps
+        # are offsets from the output pixel, so shift them by the part's corner
+        sx0, sy0 = max(0, -ix), max(0, -iy)
+        sx1, sy1 = min(sw, W - ix), min(sh, H - iy)
+        if sx1 <= sx0 or sy1 <= sy0:
+            return
+        mx, my = mx[sy0:sy1, sx0:sx1], my[sy0:sy1, sx0:sx1]
+        if sx0 or sy0:
+            mx, my = mx + np.float32(sx0), my + np.float32(sy0)
+        warped = cv2.remap(sp.rgba, mx, my, cv2.INTER_LINEAR | cv2.WARP_RELATIVE_MAP,
+                           borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0, 0))
+        _composite(canvas, warped, ix + sx0, iy + sy0)
+        return
+    warped = cv2.remap(sp.rgba, mx, my, cv2.INTER_LINEAR | cv2.WARP_RELATIVE_MAP,
+                       borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0, 0))
+    size = (max(int(round(sw * sc)), 1), max(int(round(sh * sc)), 1))
+    warped = cv2.resize(warped, size, interpolation=cv2.INTER_AREA if sc < 1 else cv2.INTER_LINEAR)
+    _composite(canvas, warped, ix, iy)
+
+
+def _sensor(frame: np.ndarray, scene: Scene, i: int, gain: float, blur: float) -> None:
+    """Exposure gain, defocus and sensor noise, in place."""
+    if abs(gain - 1.0) > 1e-3:
+        cv2.convertScaleAbs(frame, dst=frame, alpha=gain)
+    if blur > 0:
+        cv2.GaussianBlur(frame, (0, 0), blur, dst=frame)
+    if scene.noise is not None:
+        H, W = frame.shape[:2]
+        if scene.noise_pick is not None:
+            k, oy, ox = (int(v) for v in scene.noise_pick[i])
+        else:
+            k, oy, ox = i % scene.noise.shape[0], 0, 0
+        bank = scene.noise[k]
+        cv2.add(frame, bank[0, oy: oy + H, ox: ox + W], dst=frame)
+        cv2.subtract(frame, bank[1, oy: oy + H, ox: ox + W], dst=frame)
+
+
 def render(scene: Scene, proj: Projection | None = None) -> Iterator[np.ndarray]:
     """Yield the frames (RGB uint8, (h, w, 3)) of ``scene``, one at a time."""
     proj = proj or project(scene)
     W, H = scene.width, scene.height
+    m = scene.margin
     cam = scene.camera
     order_depth = np.array([t.depth_m for t in scene.trees])
-    frame = np.empty((H, W, 3), np.uint8)
-    occ_by_frame = {}
+    canvas = np.empty((H + 2 * m, W + 2 * m, 3), np.uint8)
+    buf = np.empty((H + 1, W + 1, 3), np.uint8)
+    occ_by_frame: dict[int, list[Occluder]] = {}
     for o in scene.occluders:
         for i in range(o.start, min(o.end, scene.n_frames)):
             occ_by_frame.setdefault(i, []).append(o)
@@ -348,57 +397,19 @@ def render(scene: Scene, proj: Projection | None = None) -> Iterator[np.ndarray]
         blur[d.start:min(d.end, scene.n_frames)] = d.sigma_px
     for i in range(scene.n_frames):
         f = cam.focal_px
-        sky_shift = f * cam.x_m[i] / 3000.0 + f * cam.heading_rad[i] + i * 0.08
+        sky_shift = f * cam.x_m[i] / 3000.0 + f * cam.heading_rad[i] + i * scene.cloud_px
         hills_shift = f * cam.x_m[i] / 400.0 + f * cam.heading_rad[i]
         ground_shift = f * cam.x_m[i] / 12.0 + f * cam.heading_rad[i]
-        scene.background.fill(frame, sky_px=sky_shift, hills_px=hills_shift, ground_px=ground_shift)
+        wave = scene.wave.at(i, canvas.shape[1], ground_shift) if scene.wave is not None else None
+        scene.background.fill(canvas, sky_px=sky_shift, hills_px=hills_shift, ground_px=ground_shift, wave_px=wave)
         visible = np.flatnonzero(proj.visible[:, i])
         for k in visible[np.argsort(-proj.forward_m[visible, i] - 1e-6 * order_depth[visible])]:
             t = scene.trees[k]
-            sp = t.sprite
-            sh, sw = sp.rgba.shape[:2]
-            dxc, dyc = displacement(sp, t.motion, i)
             sc = float(proj.scale[k, i])
-            bx, by = sp.base_xy
-            left = proj.u_px[k, i] - bx * sc
-            top = proj.base_y[k, i] - by * sc
-            ix, iy = math.floor(left), math.floor(top)
-            fx, fy = (left - ix) / sc, (top - iy) / sc
-            # relative maps: each output pixel samples the sprite at (x - dx - fx, y - dy - fy)
-            dxc += np.float32(fx)
-            dyc += np.float32(fy)
-            np.negative(dxc, out=dxc)
-            np.negative(dyc, out=dyc)
-            mx = cv2.resize(dxc, (sw, sh), interpolation=cv2.INTER_LINEAR)
-            my = cv2.resize(dyc, (sw, sh), interpolation=cv2.INTER_LINEAR)
-            if abs(sc - 1.0) <= 0.01:
-                # warp only the part of the sprite that lands inside the frame; relative maps
-                # are offsets from the output pixel, so shift them by the part's corner
-                sx0, sy0 = max(0, -ix), max(0, -iy)
-                sx1, sy1 = min(sw, W - ix), min(sh, H - iy)
-                if sx1 <= sx0 or sy1 <= sy0:
-                    continue
-                mx, my = mx[sy0:sy1, sx0:sx1], my[sy0:sy1, sx0:sx1]
-                if sx0 or sy0:
-                    mx, my = mx + np.float32(sx0), my + np.float32(sy0)
-                warped = cv2.remap(sp.rgba, mx, my, cv2.INTER_LINEAR | cv2.WARP_RELATIVE_MAP,
-                                   borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0, 0))
-                _composite(frame, warped, ix + sx0, iy + sy0)
-                continue
-            warped = cv2.remap(sp.rgba, mx, my, cv2.INTER_LINEAR | cv2.WARP_RELATIVE_MAP,
-                               borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0, 0))
-            size = (max(int(round(sw * sc)), 1), max(int(round(sh * sc)), 1))
-            warped = cv2.resize(warped, size, interpolation=cv2.INTER_AREA if sc < 1 else cv2.INTER_LINEAR)
-            _composite(frame, warped, ix, iy)
+            bx, by = t.sprite.base_xy
+            _draw_tree(canvas, t, i, proj.u_px[k, i] - bx * sc + m, proj.base_y[k, i] - by * sc + m, sc)
         for o in occ_by_frame.get(i, ()):
-            _composite(frame, o.sprite, int(round(o.x0_px + (i - o.start) * o.speed_px)), o.top_px)
-        g = float(scene.gain[i])
-        if abs(g - 1.0) > 1e-3:
-            cv2.convertScaleAbs(frame, dst=frame, alpha=g)
-        if blur[i] > 0:
-            cv2.GaussianBlur(frame, (0, 0), float(blur[i]), dst=frame)
-        if scene.noise is not None:
-            bank = scene.noise[i % scene.noise.shape[0]]
-            cv2.add(frame, bank[0], dst=frame)
-            cv2.subtract(frame, bank[1], dst=frame)
+            _composite(canvas, o.sprite, int(round(o.x0_px + (i - o.start) * o.speed_px)) + m, o.top_px + m)
+        frame = _shift(canvas, scene.cam_px[i], m, (W, H), buf) if scene.cam_px is not None else canvas
+        _sensor(frame, scene, i, float(scene.gain[i]), float(blur[i]))
         yield frame
