@@ -17,3 +17,13 @@ station:
   climate_id: "7099999"
   averaging_min: 10
   missing_hours_frac: 0.0
+# Per-session look (docs/simulator.md, "Randomised per session"); fps, crf, x264_preset and
+# noise_sigma set above this section would win over their ranges.
+randomize:
+  lighting: {sunny: 0.35, overcast: 0.45, dusk: 0.2}
+  ground: {lawn: 0.25, grass: 0.45, crops: 0.3}
+  fps: [24, 25, 30, 60]
+  crf: [18, 30]
+  crown_px: [40, 400]     # one tree per campaign, +-8 % per session
+  jitter_px: [0.1, 1.0]   # camera shake std at 30 km/h
+  pans_per_min: 0.25

@@ -83,7 +83,8 @@ def species_sheet() -> None:
 def previews() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         run_sim(SimConfig(preset="phase1", days=1, minutes=0.2, seed=42, leaf_density_range=(1, 1),
-                          day_mean_range_kmh=(25, 25)), Path(tmp) / "p1", preview=IMG / "sim_preview_phase1.png")
+                          day_mean_range_kmh=(25, 25), randomize={"crown_px": (320, 320)}),
+                Path(tmp) / "p1", preview=IMG / "sim_preview_phase1.png")
         run_sim(SimConfig(preset="phase2", days=1, minutes=0.1, seed=42, leaf_density_range=(0.6, 0.6),
                           day_mean_range_kmh=(25, 25)), Path(tmp) / "p2", preview=IMG / "sim_preview_phase2.png")
         backdrop = Path(__file__).resolve().parents[2] / "tests" / "data" / "video" / "tree_window.mp4"

@@ -89,7 +89,7 @@ def inspect_sim(sim_dir: str | Path, *, params: MotionParams | None = None,
         rows.append(row)
         windows.append(w)
         if progress:
-            progress(ProgressUpdate("inspect", k + 1, len(sessions), session["video"]))
+            progress(ProgressUpdate("inspect", k + 1, len(sessions), {"video": session["video"]}))
     return CampaignRealism(pd.DataFrame(rows), pd.concat(windows, ignore_index=True))
 
 

@@ -11,12 +11,12 @@ crown height in the image):
   canopy-scale gusts (Kaimal, L = 25 m, intensity 0.2). The load's mean is a static
   downwind bend — the lean, growing as U^(2+V) — and its turbulent part the sway;
 * **patches**: branches and leaf clusters, each covering 0.2–0.4 crown heights, move
-  relative to the crown. Each is a heavily damped oscillator (0.4–1.6 Hz, ζ 0.25–0.45)
+  relative to the crown. Each is a heavily damped oscillator (0.4–1.8 Hz, ζ 0.25–0.45)
   driven by the drag of its *own* gusts: the tree's wind plus small-scale Kaimal turbulence
-  (length scale 12 m) drawn independently per patch, so patches move with random phases,
+  (length scale 12 m, σ = 0.2·U) drawn independently per patch, so patches move with random phases,
   slowly and broadband, never as tones;
-* **flutter**: leaf-scale motion, band-limited noise (first-order low-pass at 2.5 + 0.05·U Hz)
-  whose amplitude grows from ~5 km/h and stays well below the sway.
+* **flutter**: leaf-scale motion, band-limited noise (second-order Butterworth low-pass at 2.5 + 0.05·U Hz)
+  whose amplitude grows as U^0.8 from ~5 km/h and stays well below the sway.
 
 Gains are set so the motion follows the Beaufort land descriptions: near-still below
 5 km/h (< 1 px at 3 km/h), leaves and twigs in constant motion at 12–19, small branches
@@ -48,6 +48,9 @@ U_REF_KMH = 50.0
 #: Canopy-scale gusts driving the crown on top of the tree's wind: intensity and length scale.
 CANOPY_TI = 0.2
 CANOPY_L_M = 25.0
+#: Leaf flutter band edge: ``FLUTTER_CUTOFF_HZ + FLUTTER_CUTOFF_PER_KMH · U`` Hz.
+FLUTTER_CUTOFF_HZ = 2.5
+FLUTTER_CUTOFF_PER_KMH = 0.05
 #: Flutter fields per tree (unit-RMS random fields, see ``sprites``).
 N_FLUTTER = 4
 
@@ -77,15 +80,15 @@ class Species:
 
 
 SPECIES: dict[str, Species] = {
-    "broadleaf": Species("broadleaf", "ellipse", 0.95, 0.30, 0.03, 0.04, 110.0, (0.4, 1.2), 55.0, 2.2,
+    "broadleaf": Species("broadleaf", "ellipse", 0.95, 0.30, 0.03, 0.04, 110.0, (0.4, 1.5), 55.0, 1.4,
                          0.011, 2.6, 0.0, (34, 52), (35, 95), 0.35, 0.3),
-    "conifer": Species("conifer", "cone", 0.55, 0.45, 0.025, 0.035, 80.0, (0.6, 1.5), 38.0, 1.5,
+    "conifer": Species("conifer", "cone", 0.55, 0.45, 0.025, 0.035, 80.0, (0.6, 1.6), 38.0, 1.0,
                        0.008, 2.4, 0.9, (45, 75), (30, 80), 0.15, 0.25),
-    "slender": Species("slender", "narrow", 0.5, 0.60, 0.03, 0.035, 110.0, (0.6, 1.6), 55.0, 2.0,
+    "slender": Species("slender", "narrow", 0.5, 0.60, 0.03, 0.035, 110.0, (0.6, 1.8), 55.0, 1.3,
                        0.010, 2.2, 0.0, (32, 50), (35, 95), 0.45, 0.3),
-    "spruce": Species("spruce", "cone", 0.42, 0.50, 0.03, 0.035, 70.0, (0.7, 1.6), 30.0, 1.2,
+    "spruce": Species("spruce", "cone", 0.42, 0.50, 0.03, 0.035, 70.0, (0.7, 1.8), 30.0, 0.8,
                       0.006, 4.0, 1.0, (50, 80), (30, 75), 0.08, 0.22, (12, 18)),
-    "palm": Species("palm", "palm", 1.1, 0.25, 0.025, 0.05, 110.0, (0.4, 1.1), 100.0, 2.5,
+    "palm": Species("palm", "palm", 1.1, 0.25, 0.025, 0.05, 110.0, (0.4, 1.3), 100.0, 1.6,
                     0.012, 1.0, 1.0, (32, 48), (40, 100), 1.6, 0.4, (12, 18)),
 }
 
@@ -152,7 +155,7 @@ def _patch_motion(rng: np.random.Generator, wind_kmh: np.ndarray, dt: float, spe
     """Each patch's displacement driven by the drag of its own gusts (see module docstring)."""
     n = wind_kmh.size
     mean_u = float(np.mean(wind_kmh))
-    own = turbulence(rng, n, dt, mean_kmh=max(mean_u, 1.0), sigma_kmh=0.25 * mean_u + 0.3, length_m=12.0,
+    own = turbulence(rng, n, dt, mean_kmh=max(mean_u, 1.0), sigma_kmh=0.2 * mean_u + 0.3, length_m=12.0,
                      count=n_patches)
     load = drag_area * drag_load(wind_kmh[None, :] + own, vogel=vogel)
     lo, hi = species.patch_f_hz
@@ -173,12 +176,12 @@ def _flutter(rng: np.random.Generator, wind_kmh: np.ndarray, dt: float, species:
     n = wind_kmh.size
     u = np.maximum(wind_kmh, 0.0)
     mean_u = float(np.mean(u))
-    cutoff = min(2.5 + 0.05 * mean_u, 0.4 / dt)
-    b, a = signal.butter(1, cutoff, fs=1.0 / dt)  # first order: a long broadband tail, no peak
+    cutoff = min(FLUTTER_CUTOFF_HZ + FLUTTER_CUTOFF_PER_KMH * mean_u, 0.4 / dt)
+    b, a = signal.butter(2, cutoff, fs=1.0 / dt)  # no resonance: a flat band, then f^-4
     noise = signal.lfilter(b, a, rng.standard_normal((N_FLUTTER, n)), axis=-1)
     noise /= np.maximum(noise.std(axis=-1, keepdims=True), 1e-9)
     onset = 1.0 - np.exp(-((u / 9.0) ** 3))
-    amp = species.flutter_px_at_50 * (0.25 + 0.75 * density) * (u / U_REF_KMH) * onset
+    amp = species.flutter_px_at_50 * (0.25 + 0.75 * density) * (u / U_REF_KMH) ** 0.8 * onset
     return noise * amp[None, :]
 
 
