@@ -5,7 +5,8 @@ frame), finds its vegetation — excess-green chromaticity ``2g − r − b`` ab
 threshold, on textured pixels (7×7 local std of grey ≥ ``texture_std``) — splits it into
 connected crowns, and makes each a tree: its pixels become a sprite (feathered alpha),
 swaying about the bottom of the crown's box with patches, flutter and lean driven by its
-local wind exactly as drawn trees are. What the crowns uncover is filled by inpainting
+local wind exactly as drawn trees are, about the pose the still shows (its mean lean is
+taken as already there). What the crowns uncover is filled by inpainting
 (Telea) of the background around them; the rest of the real background stays as it is,
 with the session's camera shake, exposure and sensor noise on top.
 """
@@ -163,6 +164,11 @@ def build_photo_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Sce
     cfg_species = cfg.model_copy(update={"species": pool[:1]})
     trees, specs = scene_trees(cfg_species, plan, syn, layout, plan.start_utc.value / 1e9 + t_rel, look.fps, look,
                                sprites=[s for s, _ in placed])
+    # the still shows each crown in its mean pose: sway about it instead of leaning away from it
+    for t in trees:
+        m = t.motion
+        t.motion = dataclasses.replace(m, crown_dx=m.crown_dx - m.crown_dx.mean(),
+                                       crown_dy=m.crown_dy - m.crown_dy.mean())
     cam = CameraPath(np.zeros(n), np.zeros(n), np.zeros(n), focal, H / 2)
     scene = finish_scene(cfg, plan, look, cam, trees, pans=False)
     k = len(trees)
