@@ -34,13 +34,18 @@ _GROUNDS: dict[str, tuple[tuple[int, int, int], tuple[float, float, float]]] = {
 }
 
 
+def _blur_wrap(z: np.ndarray, sx: float, sy: float) -> np.ndarray:
+    """Gaussian blur that wraps around horizontally (three copies side by side, the middle
+    kept), so a strip still tiles."""
+    w = z.shape[1]
+    return cv2.GaussianBlur(np.hstack([z, z, z]), (0, 0), sigmaX=float(sx), sigmaY=float(sy),
+                            borderType=cv2.BORDER_REFLECT)[:, w: 2 * w]
+
+
 def _noise(rng: np.random.Generator, shape: tuple[int, int], scale: float | tuple[float, float]) -> np.ndarray:
     """Smooth noise in [0, 1] that tiles horizontally (blurred with wrap-around)."""
     sx, sy = (scale, scale) if np.isscalar(scale) else scale  # type: ignore[misc]
-    z = rng.standard_normal(shape).astype(np.float32)
-    w = shape[1]
-    z = cv2.GaussianBlur(np.hstack([z, z, z]), (0, 0), sigmaX=float(sx), sigmaY=float(sy),
-                         borderType=cv2.BORDER_REFLECT)[:, w: 2 * w]
+    z = _blur_wrap(rng.standard_normal(shape).astype(np.float32), sx, sy)
     z -= z.min()
     return z / max(float(z.max()), 1e-6)
 
@@ -49,9 +54,7 @@ def _grain(rng: np.random.Generator, shape: tuple[int, int], sigma_grey: float) 
     """Static fine texture (unit-pixel scale, ``sigma_grey`` std, tiling horizontally),
     (h, w, 1): what a real sky or wall always has and a codec keeps, so flat areas do not
     decode as blocks."""
-    z = rng.standard_normal(shape).astype(np.float32)
-    w = shape[1]
-    z = cv2.GaussianBlur(np.hstack([z, z, z]), (0, 0), 0.8, borderType=cv2.BORDER_REFLECT)[:, w: 2 * w]
+    z = _blur_wrap(rng.standard_normal(shape).astype(np.float32), 0.8, 0.8)
     return (z / max(float(z.std()), 1e-6) * sigma_grey)[..., None]
 
 
@@ -62,10 +65,8 @@ def _lit(rgb: np.ndarray, light: Light) -> np.ndarray:
 def ground_wave(rng: np.random.Generator, period: int) -> np.ndarray:
     """A smooth periodic gust pattern along the ground (unit RMS), one value per strip column."""
     z = rng.standard_normal(period).astype(np.float32)[None, :]
-    big = cv2.GaussianBlur(np.hstack([z, z, z]), (0, 0), sigmaX=period / 40, sigmaY=0.1,
-                           borderType=cv2.BORDER_REFLECT)[0, period: 2 * period]
-    small = cv2.GaussianBlur(np.hstack([z, z, z]), (0, 0), sigmaX=period / 300, sigmaY=0.1,
-                             borderType=cv2.BORDER_REFLECT)[0, period: 2 * period]
+    big = _blur_wrap(z, period / 40, 0.1)[0]
+    small = _blur_wrap(z, period / 300, 0.1)[0]
     line = big / max(float(big.std()), 1e-6) + 0.4 * small / max(float(small.std()), 1e-6)
     return (line / line.std()).astype(np.float32)
 
@@ -113,7 +114,6 @@ class Background:
         colour = np.array(base, np.float32) * (0.75 + 0.35 * patches) * (0.7 + 0.6 * blades)
         ground_rgb = _lit(colour, light) + _grain(rng, (g_h, period), GRAIN_GREY)
         self.ground = np.ascontiguousarray(np.clip(ground_rgb, 0, 255).astype(np.uint8))
-        self.ground_kind = ground
         # where the ground waves: nearer rows more (perspective), none at the horizon
         r = (np.arange(g_h, dtype=np.float32) + 0.5) / max(g_h, 1)
         self.wave_profile = r**1.5

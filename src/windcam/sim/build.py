@@ -313,11 +313,16 @@ def build_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Scene, Se
     m = scene.margin
     scene.background = Background(rng_for(cfg.seed, 16, plan.index), cfg.width + 2 * m, cfg.height + 2 * m,
                                   cam.horizon_y + m, light=LIGHTS[look.light], ground=look.ground)
-    mean_u = float(np.mean([t.wind_kmh.mean() for t in trees])) if trees else 0.0
+    mean_u = _mean_wind(trees)
     scene.cloud_px = look.cloud_speed * cfg.width / 1280.0 * max(mean_u, 8.0) / 30.0 / fps
     scene.wave = _wave(look, rng_for(cfg.seed, 19, plan.index), trees, scene.background.period, fps, cam.focal_px,
                        cfg.height)
     return scene, session_spec(plan, scene, specs, look)
+
+
+def _mean_wind(trees: list[SceneTree]) -> float:
+    """The session's mean local wind over its trees, km/h (0 without trees)."""
+    return float(np.mean([t.wind_kmh.mean() for t in trees])) if trees else 0.0
 
 
 def finish_scene(cfg: SimConfig, plan: DayPlan, look: SessionLook, cam: CameraPath, trees: list[SceneTree], *,
@@ -330,7 +335,7 @@ def finish_scene(cfg: SimConfig, plan: DayPlan, look: SessionLook, cam: CameraPa
     occluders, defocus = _quality_events(cfg, rng_for(seed, 13, plan.index), n, fps)
     gain = exposure_gain(look, cfg.minutes, rng_for(seed, 14, plan.index), t_rel)
     noise, pick = _noise_bank(cfg, look.noise_sigma, rng_for(seed, 15, plan.index), n)
-    mean_u = float(np.mean([t.wind_kmh.mean() for t in trees])) if trees else 0.0
+    mean_u = _mean_wind(trees)
     cam_px = camera_offsets(look, rng_for(seed, 18, plan.index), n, fps, width=cfg.width, mean_kmh=mean_u, pans=pans)
     return Scene(cfg.width, cfg.height, fps, n, cam, trees, None, gain, occluders, defocus,  # type: ignore[arg-type]
                  noise, pick, plan.start_utc, cam_px if np.abs(cam_px).max(initial=0) > 0 else None)
