@@ -137,3 +137,20 @@ def http_server() -> Iterator[LocalServer]:
     finally:
         server.shutdown()
         server.server_close()
+
+
+@pytest.fixture(scope="session")
+def tiny_dataset(tmp_path_factory) -> Path:
+    from tests.tiny_dataset import make_dataset
+
+    return make_dataset(tmp_path_factory.mktemp("tiny") / "ds")
+
+
+@pytest.fixture(scope="session")
+def tiny_flow_dataset(tmp_path_factory) -> Path:
+    from tests.tiny_dataset import make_dataset
+    from windcam.dataset.flow import add_flow
+
+    root = make_dataset(tmp_path_factory.mktemp("tinyflow") / "ds", seed=1)
+    add_flow(root)
+    return root

@@ -31,7 +31,9 @@ def run_blocked(code: str) -> subprocess.CompletedProcess:
 def test_every_core_module_imports_without_torch():
     proc = run_blocked("""
         import windcam
-        names = [m.name for m in pkgutil.walk_packages(windcam.__path__, "windcam.") if not m.name.endswith("__main__")]
+        train_only = {"windcam.models.cnn"}  # the network definitions themselves (torch.nn)
+        names = [m.name for m in pkgutil.walk_packages(windcam.__path__, "windcam.")
+                 if not m.name.endswith("__main__") and m.name not in train_only]
         for name in names:
             __import__(name)
         assert not any(m.split(".")[0] in ("torch", "ultralytics") for m in sys.modules), "torch got imported"
@@ -46,9 +48,9 @@ def test_core_commands_run_without_torch(tmp_path):
     proc = run_blocked(f"""
         from windcam.cli import main
         codes = [main(["--help"]), main(["weather", "show", {str(pg)!r}]), main(["sim", "--help"]),
-                 main(["dataset", "build", "--help"]),
+                 main(["dataset", "build", "--help"]), main(["predict", "--help"]),
                  main(["sim", "--days", "1", "--minutes", "0.02", "--size", "96x64", "--out", {str(tmp_path / "s")!r}])]
         print("codes", codes)
         """)
     assert proc.returncode == 0, proc.stderr
-    assert "codes [0, 0, 0, 0, 0]" in proc.stdout and "PRINCE GEORGE" in proc.stdout
+    assert "codes [0, 0, 0, 0, 0, 0]" in proc.stdout and "PRINCE GEORGE" in proc.stdout

@@ -47,3 +47,8 @@ class VideoError(WindcamError):
 
 class DatasetError(WindcamError):
     """A dataset cannot be built or resumed in the given output folder."""
+
+
+class CheckpointError(WindcamError):
+    """A model file is not a windcam checkpoint (pickles are refused unread), is damaged,
+    or does not match the data it is given."""

@@ -225,3 +225,18 @@ def test_output_folder_same_run_redone_other_run_refused_unless_overwrite(tmp_pa
     with pytest.raises(ConfigError, match="not empty and not a windcam sim output"):
         run_sim(SimConfig(**small, seed=1), tmp_path / "mine", overwrite=True)
     assert (tmp_path / "mine" / "notes.txt").read_text() == "keep"
+
+
+@pytest.mark.parametrize("same_tree", [True, False])
+def test_same_tree_keeps_one_tree_and_tripod_spot_for_the_campaign(tmp_path, same_tree):
+    cfg = SimConfig(preset="phase1", days=4, minutes=0.02, seed=4, width=192, height=108, same_tree=same_tree,
+                    leaf_density_range=(1.0, 1.0), occluders_per_min=0, defocus_per_min=0)
+    result = run_sim(cfg, tmp_path / "s")
+    scene = json.loads((result.out / "scene.json").read_text())
+    placements = {(t["x_m"], t["depth_m"]) for s in scene["sessions"] for t in s["trees"]}
+    widths = [read_truth(p).iloc[0][["x1", "x2"]].to_numpy(float) for p in sorted((result.out / "truth").glob("*.gz"))]
+    widths = np.array([b - a for a, b in widths])  # crown width at frame 0, px (zoom varies by ±8 % per session)
+    if same_tree:
+        assert len(placements) == 1 and np.ptp(widths) / widths.mean() < 0.2
+    else:
+        assert len(placements) == 4

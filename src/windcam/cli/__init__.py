@@ -1,9 +1,9 @@
 """The ``windcam`` command line: parses arguments, loads configs, calls the library.
 
-One module per command group (``weather``, ``sim``, ``dataset``, ``inspect``); this module holds the
-root app and the entry point. Any :class:`~windcam.errors.WindcamError` becomes one red
-line on stderr and exit code 1 (data) or 2 (usage/config); ``--debug`` shows the
-traceback instead.
+One module per command group (``weather``, ``sim``, ``dataset``, ``inspect``, ``models``: the
+CNN stages); this module holds the root app and the entry point. Any
+:class:`~windcam.errors.WindcamError` becomes one red line on stderr and exit code 1 (data)
+or 2 (usage/config); ``--debug`` shows the traceback instead.
 """
 
 from __future__ import annotations
@@ -49,12 +49,14 @@ def _root(
 
 
 def _register() -> None:
-    from windcam.cli import dataset, inspect, sim, weather
+    from windcam.cli import dataset, inspect, models, sim, weather
 
     app.add_typer(weather.app, name="weather")
     app.add_typer(dataset.app, name="dataset")
     app.add_typer(inspect.app, name="inspect")
     app.command("sim")(sim.sim)
+    for command in (models.models, models.train, models.grid, models.evaluate, models.predict, models.export):
+        app.command(command.__name__)(command)
 
 
 _register()

@@ -30,6 +30,10 @@ SETTING_FLAGS = {
     "overwrite": "--overwrite",
     "workers": "--workers",
     "scheduler": "--scheduler",
+    "crop": "--crop",
+    "start_utc": "--start-utc",
+    "backend": "--backend",
+    "device": "--device",
 }
 
 

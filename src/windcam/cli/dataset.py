@@ -45,3 +45,19 @@ def dataset_build(
     console.print(f"{summary.kept} clips kept of {summary.windows} ({splits}); dropped: {drops or 'none'}")
     if summary.wall_s:
         console.print(f"{summary.frames / summary.wall_s:.0f} frames/s; dataset in {out} (see build.log)")
+
+
+@app.command("flow")
+def dataset_flow(
+    dataset: Annotated[Path, typer.Argument(help="A built dataset folder.")],
+    norm: Annotated[str, typer.Option("--norm", help="fixed (keeps the amount of motion) | minmax.")] = "fixed",
+    cap_px: Annotated[float, typer.Option("--cap-px", help="Flow magnitude mapped to 1 (norm fixed), px/step.")] = 4.0,
+) -> None:
+    """Store the optical-flow channel of every clip (flow/; the motion-CNN's 21st channel)."""
+    from windcam.dataset.flow import add_flow
+    from windcam.features.flow import FlowParams
+
+    with progress_display("flow") as progress:
+        info = add_flow(dataset, FlowParams(norm=norm, cap_px=cap_px), progress=progress)  # type: ignore[arg-type]
+    console.print(f"flow channel of {info['clips']} clips in {dataset / 'flow'} (train mean {info['mean']:.4f}, "
+                  f"std {info['std']:.4f})")

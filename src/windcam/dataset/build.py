@@ -27,7 +27,6 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-import av
 import cv2
 import numpy as np
 import pandas as pd
@@ -36,14 +35,15 @@ import yaml
 from windcam import __version__
 from windcam._io import atomic_path, write_bytes_atomic, write_json_atomic, write_text_atomic
 from windcam.clips import SPLITS, ClipAssembler, ClipWindow, bin_names, class_ids, split_days
+from windcam.clips.stream import iter_clips
 from windcam.dataset.config import DatasetConfig
 from windcam.errors import ConfigError, DatasetError, VideoError
 from windcam.features.quality import blur_variance, occlusion_fraction
-from windcam.features.transform import crop_box, preprocess
+from windcam.features.transform import crop_box
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc
 from windcam.video.names import start_time_for, unmatched_keys
-from windcam.video.reader import VideoInfo, iter_frames, luma, probe
+from windcam.video.reader import VideoInfo, probe
 from windcam.weather.readers import read_station_files
 from windcam.weather.series import WindSeries
 
@@ -144,24 +144,19 @@ class _ClipSink:
 
 def _decode_into(job: VideoJob, cfg: DatasetConfig, box: tuple[int, ...], sink: _ClipSink,
                  asm: ClipAssembler, progress: Callable[[int], None] | None) -> None:
-    """Decode the video once and feed every frame through the assembler into ``sink``."""
+    """Decode the video once and feed every clip into ``sink``."""
 
-    def getter(frame: av.VideoFrame) -> Callable[[], np.ndarray]:
-        return lambda: preprocess(luma(frame), box, cfg.clip.out_size)  # type: ignore[arg-type]
-
-    n = 0
-    for pts, frame in iter_frames(job.path, threads=cfg.decode_threads, prefetch=16):
-        if n == 0:
+    def on_frame(n: int, pts: float) -> None:
+        if n == 1:
             sink.first_pts = pts
-        for clip in asm.push(pts, getter(frame)):
-            sink(clip)
-        n += 1
         if progress and n % 64 == 0:
             progress(n)
-    for clip in asm.finish():
+
+    for clip in iter_clips(job.path, cfg.clip, box, threads=cfg.decode_threads,  # type: ignore[arg-type]
+                           assembler=asm, on_frame=on_frame):
         sink(clip)
     if progress:
-        progress(n)
+        progress(asm.frames_seen)
 
 
 def process_video(job: VideoJob, cfg: DatasetConfig, series: WindSeries, work: str,
@@ -233,7 +228,8 @@ def _resolve(patterns: Iterable[str], base: Path, what: str) -> list[Path]:
 
 
 def _config_hash(cfg: DatasetConfig, videos: list[Path], stations: list[Path]) -> str:
-    doc = {"config": cfg.model_dump(mode="json"),
+    # the flow step does not change the clips: adding it to a config does not rebuild them
+    doc = {"config": cfg.model_dump(mode="json", exclude={"flow", "flow_params"}),
            "videos": [[p.name, p.stat().st_size] for p in videos],
            "station": [[p.name, p.stat().st_size] for p in stations]}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
@@ -328,7 +324,21 @@ def _check_splits(out: Path, jobs: list[VideoJob], results: list[dict[str, objec
 def build_dataset(cfg: DatasetConfig, out: str | Path, *, base_dir: str | Path = ".", cfg_text: str | None = None,
                   workers: int | None = None, scheduler: str | None = None, resume: bool = False,
                   strict: bool = False, progress: Progress | None = None) -> BuildSummary:
-    """Build the dataset described by ``cfg`` into ``out`` (see the module docstring)."""
+    """Build the dataset described by ``cfg`` into ``out`` (see the module docstring); with
+    ``cfg.flow``, then store the flow channel (:func:`windcam.dataset.flow.add_flow`, which
+    also completes an interrupted flow step on a rerun)."""
+    summary = _build(cfg, out, base_dir=base_dir, cfg_text=cfg_text, workers=workers, scheduler=scheduler,
+                     resume=resume, strict=strict, progress=progress)
+    if cfg.flow:
+        from windcam.dataset.flow import add_flow
+
+        add_flow(out, cfg.flow_params)
+    return summary
+
+
+def _build(cfg: DatasetConfig, out: str | Path, *, base_dir: str | Path, cfg_text: str | None,
+           workers: int | None, scheduler: str | None, resume: bool, strict: bool,
+           progress: Progress | None) -> BuildSummary:
     t_wall = time.perf_counter()
     out, base = Path(out), Path(base_dir)
     videos = _resolve(cfg.videos, base, "video")

@@ -10,6 +10,7 @@ from pydantic import Field, field_validator, model_validator
 from windcam.clips.labels import BINS_KMH
 from windcam.clips.spec import ClipSpec
 from windcam.config import StageConfig
+from windcam.features.flow import FlowParams
 
 __all__ = ["DatasetConfig"]
 
@@ -43,6 +44,10 @@ class DatasetConfig(StageConfig):
     split: tuple[float, float, float] = Field(
         (9, 2, 3), description="Train/val/test by recording day: day counts (when they add up to the number of "
                                "days) or proportions.")
+    flow: bool = Field(False, description="Also store each clip's optical-flow channel in flow/ (the motion-CNN's "
+                                         "21st channel; computed once here instead of in every training epoch).")
+    flow_params: FlowParams = Field(default_factory=FlowParams, description="Farnebäck parameters and "
+                                    "normalisation of the stored flow channel.")
     decode_threads: int = Field(0, ge=0, le=64, description="Decoder threads per video (0 = FFmpeg's choice).")
 
     @model_validator(mode="before")

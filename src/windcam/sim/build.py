@@ -186,10 +186,12 @@ def scene_trees(cfg: SimConfig, plan: DayPlan, syn: Synoptic, layout: list[tuple
     trees, specs = [], []
     for k, (px, depth, crown_px) in enumerate(layout):
         trng = rng_for(seed, 12, plan.index, k)
-        sp = SPECIES[species_pool[int(trng.integers(0, len(species_pool)))]]
+        # the tree itself: drawn once per campaign with same_tree (phase1), else per session
+        srng = rng_for(seed, 20, k) if cfg.same_tree and cfg.preset == "phase1" else trng
+        sp = SPECIES[species_pool[int(srng.integers(0, len(species_pool)))]]
         wind = np.maximum(u_syn + turb[k] * (u_syn / max(mean_u, 0.5)), 0.0)
         sprite = sprites[k] if sprites is not None else make_sprite(
-            trng, sp, crown_px=crown_px, leaf_density=plan.leaf_density, light=LIGHTS[look.light])
+            srng, sp, crown_px=crown_px, leaf_density=plan.leaf_density, light=LIGHTS[look.light])
         motion = simulate_motion(trng, wind, 1 / fps, sp, leaf_density=plan.leaf_density,
                                  n_patches=max(sprite.patch_fields.shape[0], 1), vogel=cfg.vogel_exponent)
         trees.append(SceneTree(k, sp.name, px, depth, sprite, motion, wind, plan.leaf_density, depth))
@@ -304,7 +306,8 @@ def build_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Scene, Se
     rng = rng_for(cfg.seed, 10, plan.index)
     t_rel = np.arange(n) / fps
     if cfg.preset == "phase1":
-        cam, layout = _tripod(cfg, look, rng, n)
+        # one tripod spot for the whole campaign, or a new one per session
+        cam, layout = _tripod(cfg, look, rng_for(cfg.seed, 10) if cfg.same_tree else rng, n)
     else:
         cam = _vehicle_path(cfg, rng, t_rel, fps)
         layout = _roadside(cfg, rng, cam)

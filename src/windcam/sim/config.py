@@ -63,6 +63,9 @@ class SimConfig(StageConfig):
     turbulence_intensity: float = Field(0.2, ge=0.0, le=0.6, description="σ_u / U at the trees.")
     tree_correlation: float = Field(0.7, ge=0.0, le=1.0, description="Share of turbulence common to two trees.")
     n_trees: int | None = Field(None, ge=1, le=12, description="Trees in view (phase2 target; phase1: 1).")
+    same_tree: bool = Field(False, description="phase1: one tree on one tripod spot for the whole campaign (the "
+                                               "seed's Phase 1): its species, shape and placement are drawn once; "
+                                               "leaf density, wind and the look still change per session.")
     start_date: dt.date = Field(dt.date(2024, 1, 15), description="First possible recording day.")
     end_date: dt.date = Field(dt.date(2024, 6, 20), description="Last possible recording day.")
     day_mean_range_kmh: tuple[float, float] = Field(

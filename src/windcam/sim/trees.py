@@ -11,11 +11,11 @@ crown height in the image):
   canopy-scale gusts (Kaimal, L = 25 m, intensity 0.2). The load's mean is a static
   downwind bend — the lean, growing as U^(2+V) — and its turbulent part the sway;
 * **patches**: branches and leaf clusters, each covering 0.2–0.4 crown heights, move
-  relative to the crown. Each is a heavily damped oscillator (0.4–1.8 Hz, ζ 0.25–0.45)
+  relative to the crown. Each is a heavily damped oscillator (0.4–1.5 Hz by species, ζ 0.25–0.45)
   driven by the drag of its *own* gusts: the tree's wind plus small-scale Kaimal turbulence
   (length scale 12 m, σ = 0.2·U) drawn independently per patch, so patches move with random phases,
   slowly and broadband, never as tones;
-* **flutter**: leaf-scale motion, band-limited noise (second-order Butterworth low-pass at 2.5 + 0.05·U Hz)
+* **flutter**: leaf-scale motion, band-limited noise (flat to 2.5 + 0.05·U Hz, f^-2 to 3× that, then f^-4)
   whose amplitude grows as U^0.8 from ~5 km/h and stays well below the sway.
 
 Gains are set so the motion follows the Beaufort land descriptions: near-still below
@@ -53,6 +53,8 @@ FLUTTER_CUTOFF_HZ = 2.5
 FLUTTER_CUTOFF_PER_KMH = 0.05
 #: Flutter fields per tree (unit-RMS random fields, see ``sprites``).
 N_FLUTTER = 4
+#: Above ``FLUTTER_ROLLOFF`` × the band edge the flutter spectrum falls as f^-4.
+FLUTTER_ROLLOFF = 3.0
 
 
 @dataclass(frozen=True)
@@ -80,15 +82,15 @@ class Species:
 
 
 SPECIES: dict[str, Species] = {
-    "broadleaf": Species("broadleaf", "ellipse", 0.95, 0.30, 0.03, 0.04, 110.0, (0.4, 1.5), 55.0, 1.4,
+    "broadleaf": Species("broadleaf", "ellipse", 0.95, 0.30, 0.03, 0.04, 110.0, (0.4, 1.2), 55.0, 1.12,
                          0.011, 2.6, 0.0, (34, 52), (35, 95), 0.35, 0.3),
-    "conifer": Species("conifer", "cone", 0.55, 0.45, 0.025, 0.035, 80.0, (0.6, 1.6), 38.0, 1.0,
+    "conifer": Species("conifer", "cone", 0.55, 0.45, 0.025, 0.035, 80.0, (0.6, 1.3), 38.0, 0.8,
                        0.008, 2.4, 0.9, (45, 75), (30, 80), 0.15, 0.25),
-    "slender": Species("slender", "narrow", 0.5, 0.60, 0.03, 0.035, 110.0, (0.6, 1.8), 55.0, 1.3,
+    "slender": Species("slender", "narrow", 0.5, 0.60, 0.03, 0.035, 110.0, (0.6, 1.5), 55.0, 1.04,
                        0.010, 2.2, 0.0, (32, 50), (35, 95), 0.45, 0.3),
-    "spruce": Species("spruce", "cone", 0.42, 0.50, 0.03, 0.035, 70.0, (0.7, 1.8), 30.0, 0.8,
+    "spruce": Species("spruce", "cone", 0.42, 0.50, 0.03, 0.035, 70.0, (0.7, 1.5), 30.0, 0.64,
                       0.006, 4.0, 1.0, (50, 80), (30, 75), 0.08, 0.22, (12, 18)),
-    "palm": Species("palm", "palm", 1.1, 0.25, 0.025, 0.05, 110.0, (0.4, 1.3), 100.0, 1.6,
+    "palm": Species("palm", "palm", 1.1, 0.25, 0.025, 0.05, 110.0, (0.4, 1.1), 100.0, 1.28,
                     0.012, 1.0, 1.0, (32, 48), (40, 100), 1.6, 0.4, (12, 18)),
 }
 
@@ -177,8 +179,11 @@ def _flutter(rng: np.random.Generator, wind_kmh: np.ndarray, dt: float, species:
     u = np.maximum(wind_kmh, 0.0)
     mean_u = float(np.mean(u))
     cutoff = min(FLUTTER_CUTOFF_HZ + FLUTTER_CUTOFF_PER_KMH * mean_u, 0.4 / dt)
-    b, a = signal.butter(2, cutoff, fs=1.0 / dt)  # no resonance: a flat band, then f^-4
-    noise = signal.lfilter(b, a, rng.standard_normal((N_FLUTTER, n)), axis=-1)
+    # no resonance: flat to the cutoff, then f^-2 (velocity flat) to 3x the cutoff, then f^-4
+    noise = rng.standard_normal((N_FLUTTER, n))
+    for edge in (cutoff, min(FLUTTER_ROLLOFF * cutoff, 0.45 / dt)):
+        b, a = signal.butter(1, edge, fs=1.0 / dt)
+        noise = signal.lfilter(b, a, noise, axis=-1)
     noise /= np.maximum(noise.std(axis=-1, keepdims=True), 1e-9)
     onset = 1.0 - np.exp(-((u / 9.0) ** 3))
     amp = species.flutter_px_at_50 * (0.25 + 0.75 * density) * (u / U_REF_KMH) ** 0.8 * onset

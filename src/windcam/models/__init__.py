@@ -1,0 +1,81 @@
+"""Model registry (timm-style): ``create_model(name, **kw)``, ``list_models()``.
+
+======================  ===========  ==========================================================
+name                    in_channels  what
+======================  ===========  ==========================================================
+``phase1-cnn``          20           Table 4.3: 8 logits (classification) or 1 value (regression)
+``motion-cnn``          21           §4.3.4: 20 grey frames + flow channel → 1 value, km/h
+======================  ===========  ==========================================================
+
+Needs the ``[train]`` extra (torch). Checkpoints: :mod:`windcam.models.checkpoint`.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = ["ModelEntry", "create_model", "list_models", "model_entry", "parameter_count"]
+
+
+@dataclass(frozen=True)
+class ModelEntry:
+    """A registered architecture: its builder, default input depth, tasks and whether its
+    last input channel is the optical-flow map."""
+
+    name: str
+    builder: Callable[..., Any]
+    in_channels: int
+    tasks: tuple[str, ...]
+    uses_flow: bool
+    summary: str
+
+
+def _phase1(**kw: Any) -> Any:
+    from windcam.models.cnn import Phase1CNN
+
+    return Phase1CNN(**kw)
+
+
+def _motion(**kw: Any) -> Any:
+    from windcam.models.cnn import MotionCNN
+
+    return MotionCNN(**kw)
+
+
+_REGISTRY: dict[str, ModelEntry] = {
+    "phase1-cnn": ModelEntry("phase1-cnn", _phase1, 20, ("classification", "regression"), False,
+                             "Table 4.3: 20 grey frames -> 8 wind classes or km/h"),
+    "motion-cnn": ModelEntry("motion-cnn", _motion, 21, ("regression",), True,
+                             "§4.3.4: 20 grey frames + optical-flow magnitude -> km/h"),
+}
+
+
+def list_models() -> list[str]:
+    """Registered model names, sorted."""
+    return sorted(_REGISTRY)
+
+
+def model_entry(name: str) -> ModelEntry:
+    """The registry entry of ``name``; ``ValueError`` naming the closest match otherwise."""
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        close = difflib.get_close_matches(name, list(_REGISTRY), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ValueError(f"unknown model {name!r} (known: {', '.join(list_models())}){hint}") from None
+
+
+def create_model(name: str, **kw: Any) -> Any:
+    """Build a registered model (a ``torch.nn.Module``); keywords go to its constructor
+    (``in_channels``, ``task``, ``n_classes``)."""
+    entry = model_entry(name)
+    kw.setdefault("in_channels", entry.in_channels)
+    return entry.builder(**kw)
+
+
+def parameter_count(model: Any) -> int:
+    """Trainable parameters of a module."""
+    return int(sum(p.numel() for p in model.parameters() if p.requires_grad))

@@ -1,0 +1,118 @@
+"""Inference backends: PyTorch, or ONNX Runtime for fast CPU inference without torch.
+
+Both take a batch of model inputs (N, C, H, W) float32 (from
+:func:`windcam.train.data.input_tensor`) and return the raw outputs: (N, classes) logits or
+(N,) km/h. ``windcam export CHECKPOINT --onnx`` writes ``MODEL.onnx`` beside the
+checkpoint, carrying the same windcam header in its metadata.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from windcam.errors import CheckpointError
+
+__all__ = ["Backend", "OnnxBackend", "TorchBackend", "export_onnx", "open_backend"]
+
+ONNX_META_KEY = "windcam"
+
+
+class Backend(Protocol):
+    header: dict[str, Any]
+
+    def __call__(self, batch: np.ndarray) -> np.ndarray: ...
+
+
+class TorchBackend:
+    """A checkpoint's model in PyTorch (eval mode, no gradients)."""
+
+    def __init__(self, checkpoint: str | Path, *, device: str = "cpu", threads: int | None = None) -> None:
+        import torch
+
+        from windcam.models.checkpoint import load_checkpoint
+
+        ck = load_checkpoint(checkpoint)
+        if threads:
+            torch.set_num_threads(threads)
+        self.header, self.device = ck.header, device
+        self.model = ck.build_model().to(device)
+
+    def __call__(self, batch: np.ndarray) -> np.ndarray:
+        import torch
+
+        with torch.inference_mode():
+            return self.model(torch.from_numpy(np.ascontiguousarray(batch, np.float32)).to(self.device)).cpu().numpy()
+
+
+class OnnxBackend:
+    """An exported model in ONNX Runtime (CPU)."""
+
+    def __init__(self, path: str | Path, *, threads: int | None = None) -> None:
+        import onnxruntime as ort
+
+        path = Path(path)
+        if not path.is_file():
+            raise CheckpointError(f"ONNX model {path} does not exist: export the checkpoint to ONNX first "
+                                  "(windcam export)")
+        opts = ort.SessionOptions()
+        if threads:
+            opts.intra_op_num_threads = threads
+            opts.inter_op_num_threads = 1
+        try:
+            self.session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
+        except Exception as exc:  # onnxruntime raises its own Fail/InvalidGraph types
+            raise CheckpointError(f"{path} is not a loadable ONNX model: {str(exc).splitlines()[0]}") from None
+        meta = self.session.get_modelmeta().custom_metadata_map
+        if ONNX_META_KEY not in meta:
+            raise CheckpointError(f"{path} is an ONNX model without a windcam header (export it with windcam)")
+        self.header = json.loads(meta[ONNX_META_KEY])
+        self.input = self.session.get_inputs()[0].name
+
+    def __call__(self, batch: np.ndarray) -> np.ndarray:
+        out = self.session.run(None, {self.input: np.ascontiguousarray(batch, np.float32)})[0]
+        return out
+
+
+def export_onnx(checkpoint: str | Path, out: str | Path | None = None, *, opset: int = 18) -> Path:
+    """Export a checkpoint to ONNX (dynamic batch), with its header in the model metadata."""
+    import warnings
+
+    import onnx
+    import torch
+
+    from windcam.models.checkpoint import load_checkpoint
+
+    ck = load_checkpoint(checkpoint)
+    model = ck.build_model()
+    size = int(ck.header["clip"]["out_size"])
+    dummy = torch.zeros(1, int(ck.header["in_channels"]), size, size)
+    out = Path(out) if out is not None else Path(checkpoint).with_suffix(".onnx")
+    from windcam._io import atomic_path
+
+    with atomic_path(out) as tmp, warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        torch.onnx.export(model, (dummy,), str(tmp), input_names=["clip"], output_names=["output"],
+                          dynamic_axes={"clip": {0: "batch"}, "output": {0: "batch"}}, opset_version=opset,
+                          dynamo=False)
+        proto = onnx.load(str(tmp))
+        entry = proto.metadata_props.add()
+        entry.key, entry.value = ONNX_META_KEY, json.dumps(ck.header, sort_keys=True)
+        onnx.save(proto, str(tmp))
+    return out
+
+
+def open_backend(path: str | Path, *, backend: str = "torch", threads: int | None = None,
+                 device: str = "cpu") -> Backend:
+    """``backend="torch"``: a checkpoint; ``"onnx"``: its exported ``.onnx`` (the path may name
+    either; for a ``.safetensors`` path the ``.onnx`` beside it is used)."""
+    path = Path(path)
+    if backend == "onnx":
+        onnx_path = path if path.suffix == ".onnx" else path.with_suffix(".onnx")
+        return OnnxBackend(onnx_path, threads=threads)
+    if backend != "torch":
+        raise CheckpointError(f"backend must be 'torch' or 'onnx', got {backend!r}", settings=("backend",))
+    return TorchBackend(path, device=device, threads=threads)

@@ -1,0 +1,163 @@
+"""Safe, self-describing checkpoints: one safetensors file per model.
+
+The file holds the weights (``model.*``) and, for the ``last`` checkpoint of a run, the
+optimiser's tensors (``optim.*``); its safetensors metadata holds one JSON header under
+the key ``windcam``: model name, input channels, task, bins, normalisation, the
+:class:`~windcam.clips.ClipSpec`, flow parameters, training history, package versions
+and the training data's digest (see :func:`make_header`).
+
+Loading never unpickles. The first bytes are checked before anything is parsed: a
+pickle, a zip (``torch.save``) or any other file is refused with a
+:class:`~windcam.errors.CheckpointError` and never executed.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from windcam import __version__
+from windcam._io import atomic_path
+from windcam.errors import CheckpointError
+
+__all__ = ["FORMAT", "Checkpoint", "check_compatible", "load_checkpoint", "package_versions", "save_checkpoint"]
+
+FORMAT = "windcam-checkpoint/1"
+_MAX_HEADER = 100 * 2**20
+
+
+def package_versions() -> dict[str, str]:
+    """Versions recorded in every checkpoint."""
+    import importlib.metadata as md
+
+    out = {"windcam": __version__, "python": platform.python_version()}
+    for pkg in ("torch", "numpy", "opencv-python-headless", "onnxruntime", "safetensors"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            continue
+    return out
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """A loaded checkpoint: its header and tensors (numpy arrays, by name)."""
+
+    path: Path
+    header: dict[str, Any]
+    tensors: dict[str, np.ndarray]
+
+    @property
+    def model_state(self) -> dict[str, np.ndarray]:
+        return {k[len("model."):]: v for k, v in self.tensors.items() if k.startswith("model.")}
+
+    @property
+    def optim_tensors(self) -> dict[str, np.ndarray]:
+        return {k[len("optim."):]: v for k, v in self.tensors.items() if k.startswith("optim.")}
+
+    def build_model(self) -> Any:
+        """The model with its weights, in eval mode (needs torch)."""
+        import torch
+
+        from windcam.models import create_model
+
+        h = self.header
+        kw = {"in_channels": h["in_channels"], "task": h["task"]}
+        if h["model"] == "phase1-cnn":
+            kw["n_classes"] = len(h["bins_kmh"]) + 1
+        model = create_model(h["model"], **kw)
+        state = {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in self.model_state.items()}
+        try:
+            model.load_state_dict(state, strict=True)
+        except RuntimeError as exc:
+            raise CheckpointError(f"{self.path}: weights do not fit {h['model']} "
+                                  f"(in_channels {h['in_channels']}): {str(exc).splitlines()[0]}") from None
+        return model.eval()
+
+
+def save_checkpoint(path: str | Path, header: dict[str, Any], tensors: dict[str, Any]) -> Path:
+    """Write ``tensors`` (name → torch tensor or numpy array) and ``header`` atomically."""
+    from safetensors.numpy import save_file
+
+    arrays = {}
+    for name, t in tensors.items():
+        a = t.detach().cpu().numpy() if hasattr(t, "detach") else np.asarray(t)
+        arrays[name] = np.ascontiguousarray(a)
+    meta = {"windcam": json.dumps({"format": FORMAT, **header}, sort_keys=True)}
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        save_file(arrays, str(tmp), metadata=meta)
+    return path
+
+
+def _sniff(path: Path) -> None:
+    """Refuse anything that is not a safetensors file, before parsing it."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(9)
+            size = path.stat().st_size
+    except OSError as exc:
+        raise CheckpointError(f"cannot read checkpoint {path}: {exc.strerror}") from None
+    kind = ("a pickle" if head[:1] == b"\x80" else "a zip archive (torch.save)" if head[:2] == b"PK"
+            else None)
+    if len(head) < 9 or kind is not None or head[8:9] != b"{":
+        what = kind or "not a safetensors file"
+        raise CheckpointError(f"{path} is {what}: windcam loads only its own safetensors checkpoints "
+                              "(pickle files are refused without being read)")
+    (n,) = struct.unpack("<Q", head[:8])
+    if n > min(_MAX_HEADER, size - 8):
+        raise CheckpointError(f"{path}: safetensors header length {n} does not fit the {size}-byte file")
+
+
+def load_checkpoint(path: str | Path) -> Checkpoint:
+    """Read a windcam checkpoint without unpickling anything.
+
+    Raises
+    ------
+    CheckpointError
+        The file is missing, a pickle/zip or other non-safetensors file, damaged, or has no
+        windcam header.
+    """
+    from safetensors import SafetensorError
+    from safetensors.numpy import load_file
+
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint {path} does not exist")
+    _sniff(path)
+    try:
+        from safetensors import safe_open
+
+        with safe_open(str(path), framework="numpy") as f:
+            meta = f.metadata() or {}
+        tensors = load_file(str(path))
+    except (SafetensorError, OSError, ValueError) as exc:
+        raise CheckpointError(f"{path}: damaged safetensors file ({exc})") from None
+    try:
+        header = json.loads(meta["windcam"])
+    except (KeyError, json.JSONDecodeError):
+        raise CheckpointError(f"{path} is a safetensors file without a windcam header "
+                              "(expected metadata key 'windcam')") from None
+    if header.get("format") != FORMAT:
+        raise CheckpointError(f"{path}: checkpoint format {header.get('format')!r}, expected {FORMAT!r}")
+    return Checkpoint(path, header, tensors)
+
+
+def check_compatible(header: dict[str, Any], *, in_channels: int, clip: dict[str, Any], where: str) -> None:
+    """Raise :class:`CheckpointError` naming every difference between the checkpoint and
+    the data (input channels, frames, output size, clip length)."""
+    diffs = []
+    if header["in_channels"] != in_channels:
+        diffs.append(f"input channels {header['in_channels']} vs {in_channels}")
+    for key in ("n_frames", "out_size", "clip_s"):
+        a, b = header["clip"].get(key), clip.get(key)
+        if a != b:
+            diffs.append(f"clip.{key} {a} vs {b}")
+    if diffs:
+        raise CheckpointError(f"checkpoint and {where} differ: " + "; ".join(diffs) + " (checkpoint vs data)")

@@ -1,0 +1,284 @@
+"""Training (SPEC §3, Table 4.4): Adam, ReduceLROnPlateau, early stopping, safe checkpoints.
+
+A run writes to its folder ``history.csv`` (one row per epoch), ``training_curves.png``,
+``best.safetensors`` (lowest validation loss) and ``last.safetensors`` (the last epoch,
+with the optimiser's state: ``resume=True`` continues from it). Every epoch seeds torch
+from ``(seed, epoch)`` and shuffles with its own generator, so an interrupted run resumed
+from ``last`` gives bit-identical weights on CPU.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import logging
+import math
+import os
+import random
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from windcam.clips import BINS_KMH
+from windcam.errors import CheckpointError, ConfigError
+from windcam.models import create_model, model_entry, parameter_count
+from windcam.models.checkpoint import load_checkpoint, package_versions, save_checkpoint
+from windcam.progress import Progress, ProgressUpdate
+from windcam.train.config import TrainConfig
+from windcam.train.data import ClipDataset, Norm, dataset_clip_spec, read_norm
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["TrainResult", "bin_centres_kmh", "data_digest", "epoch_order", "resolve_device", "train"]
+
+HISTORY_COLUMNS = ["epoch", "lr", "train_loss", "val_loss", "val_mae_kmh", "val_accuracy", "seconds",
+                   "train_clips_per_s"]
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    out: Path
+    best_epoch: int
+    best_val_loss: float
+    epochs: int
+    history: list[dict[str, float]]
+    stopped_early: bool
+
+
+def resolve_device(name: str) -> str:
+    import torch
+
+    if name == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if name == "cuda" and not torch.cuda.is_available():
+        raise ConfigError("device 'cuda' was asked for but torch sees no CUDA device", settings=("device",))
+    return name
+
+
+def bin_centres_kmh(bins: tuple[float, ...] = BINS_KMH) -> np.ndarray:
+    """The speed a class stands for (its bin's middle; the open top bin: its edge + half a
+    bin width), km/h: the classifier's MAE is computed from these."""
+    edges = np.asarray((0.0, *bins))
+    centres = (edges[:-1] + edges[1:]) / 2
+    return np.append(centres, bins[-1] + (bins[-1] - bins[-2]) / 2)
+
+
+def data_digest(root: Path) -> str:
+    """sha256 over the dataset's manifest, stats and build record (names the training data)."""
+    h = hashlib.sha256()
+    for name in ("clips_metadata.csv", "stats.json", "build.json"):
+        p = root / name
+        if p.is_file():
+            h.update(name.encode() + b"\0" + p.read_bytes())
+    return h.hexdigest()
+
+
+def epoch_order(n: int, epoch_clips: int | None, *, seed: int, epoch: int) -> np.ndarray:
+    """Clip indices of one epoch: ``epoch_clips`` (default ``n``) taken from successive
+    permutations of the ``n`` training clips, drawn from (seed, epoch) alone."""
+    rng = np.random.default_rng([seed, epoch])
+    want = epoch_clips or n
+    return np.concatenate([rng.permutation(n) for _ in range(-(-want // n))])[:want]
+
+
+def _seed_all(seed: int) -> None:
+    import torch
+
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
+
+
+class _Run:
+    """Everything one training run holds: data, model, optimiser, scheduler, bookkeeping."""
+
+    def __init__(self, cfg: TrainConfig, root: Path, out: Path) -> None:
+        import torch
+
+        self.cfg, self.root, self.out = cfg, root, out
+        self.task = cfg.resolved_task
+        entry = model_entry(cfg.model)
+        if self.task not in entry.tasks:
+            raise ConfigError(f"model {cfg.model} does not do {self.task} (it does {', '.join(entry.tasks)})",
+                              settings=("task",))
+        self.device = resolve_device(cfg.device)
+        if cfg.threads:
+            torch.set_num_threads(cfg.threads)
+        if cfg.deterministic and self.device == "cuda":
+            os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")  # cuBLAS's condition for determinism
+        torch.use_deterministic_algorithms(cfg.deterministic, warn_only=True)
+        self.norm: Norm = read_norm(root, flow=entry.uses_flow)
+        self.bins = BINS_KMH
+        self.clip = dataset_clip_spec(root).model_dump(mode="json")
+        self.train_ds = ClipDataset(root, "train", self.norm, task=self.task, bins_kmh=self.bins,
+                                    limit=cfg.max_train_clips)
+        self.val_ds = ClipDataset(root, "val", self.norm, task=self.task, bins_kmh=self.bins)
+        in_channels = self.train_ds.shape[0]
+        _seed_all(cfg.seed)
+        kw: dict[str, Any] = {"in_channels": in_channels, "task": self.task}
+        if cfg.model == "phase1-cnn":
+            kw["n_classes"] = len(self.bins) + 1
+        self.model = create_model(cfg.model, **kw).to(self.device)
+        self.in_channels = in_channels
+        self.opt = torch.optim.Adam(self.model.parameters(), lr=cfg.lr, betas=cfg.betas,
+                                    weight_decay=cfg.weight_decay)
+        self.sched = torch.optim.lr_scheduler.ReduceLROnPlateau(self.opt, mode="min", factor=cfg.plateau_factor,
+                                                                patience=cfg.plateau_patience)
+        self.loss_fn = (torch.nn.CrossEntropyLoss() if self.task == "classification"
+                        else torch.nn.SmoothL1Loss(beta=cfg.resolved_delta))
+        self.history: list[dict[str, float]] = []
+        self.best_val, self.best_epoch, self.bad_epochs, self.epoch = math.inf, 0, 0, 0
+
+    # ---------------------------------------------------------------- epochs
+    def _loader(self, ds: ClipDataset, order: np.ndarray | None) -> Any:
+        import torch
+
+        return torch.utils.data.DataLoader(ds, batch_size=self.cfg.batch_size, shuffle=False,
+                                           sampler=None if order is None else order.tolist(),
+                                           num_workers=self.cfg.workers, persistent_workers=False)
+
+    def train_epoch(self, epoch: int, progress: Progress | None) -> tuple[float, float]:
+        import torch
+
+        torch.manual_seed(self.cfg.seed * 100003 + epoch)  # dropout of this epoch
+        order = epoch_order(len(self.train_ds), self.cfg.epoch_clips, seed=self.cfg.seed, epoch=epoch)
+        self.model.train()
+        total, n, t0 = 0.0, 0, time.perf_counter()
+        for x, y in self._loader(self.train_ds, order):
+            x, y = x.to(self.device), y.to(self.device)
+            self.opt.zero_grad(set_to_none=True)
+            loss = self.loss_fn(self.model(x), y)
+            loss.backward()
+            self.opt.step()
+            total += float(loss.detach()) * len(y)
+            n += len(y)
+            if progress is not None:
+                progress(ProgressUpdate(f"epoch {epoch}", n, len(order), {"loss": total / n}))
+        return total / n, n / max(time.perf_counter() - t0, 1e-9)
+
+    def predict(self, ds: ClipDataset) -> np.ndarray:
+        """Raw outputs over a split: (N, classes) logits or (N,) km/h."""
+        import torch
+
+        self.model.eval()
+        outs = []
+        with torch.no_grad():
+            for x, _ in self._loader(ds, None):
+                outs.append(self.model(x.to(self.device)).float().cpu().numpy())
+        return np.concatenate(outs)
+
+    def validate(self) -> tuple[float, float, float]:
+        """(loss, MAE km/h, accuracy or NaN) on the validation split."""
+        import torch
+
+        out = self.predict(self.val_ds)
+        target = self.val_ds.class_id if self.task == "classification" else self.val_ds.wind_kmh
+        loss = float(self.loss_fn(torch.from_numpy(out), torch.from_numpy(target)))
+        if self.task == "classification":
+            pred_cls = out.argmax(axis=1)
+            mae = float(np.abs(bin_centres_kmh(self.bins)[pred_cls] - self.val_ds.wind_kmh).mean())
+            return loss, mae, float((pred_cls == target).mean())
+        return loss, float(np.abs(out - target).mean()), math.nan
+
+    # ---------------------------------------------------------------- state
+    def header(self) -> dict[str, Any]:
+        cfg = self.cfg
+        return {"model": cfg.model, "in_channels": self.in_channels, "task": self.task,
+                "bins_kmh": list(self.bins), "norm": self.norm.to_dict(), "clip": self.clip,
+                "uses_flow": self.norm.flow_mean is not None, "history": self.history,
+                "best_epoch": self.best_epoch, "best_val_loss": self.best_val,
+                "train_config": cfg.model_dump(mode="json"), "versions": package_versions(),
+                "data_digest": data_digest(self.root), "dataset": str(self.root),
+                "parameters": parameter_count(self.model)}
+
+    def save(self, name: str, *, with_optimiser: bool) -> None:
+        tensors = {f"model.{k}": v for k, v in self.model.state_dict().items()}
+        header = self.header()
+        if with_optimiser:
+            state = self.opt.state_dict()
+            for idx, st in state["state"].items():
+                for key, value in st.items():
+                    tensors[f"optim.{idx}.{key}"] = value
+            header["resume"] = {"epoch": self.epoch, "param_groups": state["param_groups"],
+                                "scheduler": self.sched.state_dict(), "bad_epochs": self.bad_epochs}
+        save_checkpoint(self.out / name, header, tensors)
+
+    def restore(self, path: Path) -> None:
+        import torch
+
+        ck = load_checkpoint(path)
+        h = ck.header
+        if "resume" not in h:
+            raise CheckpointError(f"{path} holds no optimiser state: only a run's last.safetensors can be resumed")
+        if h["train_config"] != self.cfg.model_dump(mode="json"):
+            raise CheckpointError(f"{path} was written by a different training config; resume needs the same one")
+        self.model.load_state_dict({k: torch.from_numpy(v) for k, v in ck.model_state.items()})
+        state: dict[str, Any] = {"state": {}, "param_groups": h["resume"]["param_groups"]}
+        for key, value in ck.optim_tensors.items():
+            idx, name = key.split(".", 1)
+            state["state"].setdefault(int(idx), {})[name] = torch.from_numpy(value)
+        self.opt.load_state_dict(state)
+        self.sched.load_state_dict(h["resume"]["scheduler"])
+        self.history = h["history"]
+        self.epoch, self.bad_epochs = h["resume"]["epoch"], h["resume"]["bad_epochs"]
+        self.best_val, self.best_epoch = h["best_val_loss"], h["best_epoch"]
+
+
+def _write_history(out: Path, history: list[dict[str, float]]) -> None:
+    from windcam._io import atomic_path
+
+    with atomic_path(out / "history.csv") as tmp, open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, HISTORY_COLUMNS, lineterminator="\n")
+        w.writeheader()
+        w.writerows(history)
+
+
+def train(cfg: TrainConfig, out: str | Path, *, base_dir: str | Path = ".", resume: bool = False,
+          progress: Progress | None = None) -> TrainResult:
+    """Train one model as ``cfg`` says, writing checkpoints and history to ``out``.
+
+    With ``resume``, continue from ``out/last.safetensors`` (same config required).
+    """
+    from windcam.train.plots import plot_history
+
+    root = (Path(base_dir) / cfg.dataset).resolve()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    run = _Run(cfg, root, out)
+    if resume:
+        if not (out / "last.safetensors").is_file():
+            raise CheckpointError(f"nothing to resume: {out / 'last.safetensors'} does not exist")
+        run.restore(out / "last.safetensors")
+    elif (out / "last.safetensors").exists():
+        raise ConfigError(f"{out} already holds a training run: continue it (resume) or choose another folder "
+                          "(out)", settings=("resume", "out"))
+    stopped = run.bad_epochs >= cfg.early_stop_patience
+    while run.epoch < cfg.resolved_epochs and not stopped:
+        epoch = run.epoch + 1
+        t0 = time.perf_counter()
+        train_loss, speed = run.train_epoch(epoch, progress)
+        val_loss, val_mae, val_acc = run.validate()
+        run.sched.step(val_loss)
+        run.epoch = epoch
+        run.history.append({"epoch": epoch, "lr": run.opt.param_groups[0]["lr"], "train_loss": train_loss,
+                            "val_loss": val_loss, "val_mae_kmh": val_mae, "val_accuracy": val_acc,
+                            "seconds": time.perf_counter() - t0, "train_clips_per_s": speed})
+        if val_loss < run.best_val - cfg.early_stop_min_delta:
+            run.best_val, run.best_epoch, run.bad_epochs = val_loss, epoch, 0
+            run.save("best.safetensors", with_optimiser=False)
+        else:
+            run.bad_epochs += 1
+        stopped = run.bad_epochs >= cfg.early_stop_patience
+        run.save("last.safetensors", with_optimiser=True)
+        _write_history(out, run.history)
+        logger.info("epoch %d: train %.4f val %.4f (MAE %.2f km/h)", epoch, train_loss, val_loss, val_mae)
+        if progress is not None:
+            progress(ProgressUpdate("overall", epoch, cfg.resolved_epochs,
+                                    {"val_loss": val_loss, "val_mae_kmh": val_mae}))
+    plot_history(run.history, out / "training_curves.png", task=run.task)
+    return TrainResult(out, run.best_epoch, run.best_val, run.epoch, run.history, stopped)
+
+

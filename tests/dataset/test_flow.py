@@ -1,0 +1,39 @@
+"""The stored flow channel: windcam dataset flow, and flow: true in a build."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+
+from windcam.cli import main
+from windcam.dataset import DatasetConfig
+from windcam.features.flow import FlowParams, flow_magnitude
+
+
+def test_dataset_flow_stores_every_clip_and_train_stats(tiny_dataset, tmp_path, capsys):
+    root = shutil.copytree(tiny_dataset, tmp_path / "ds")
+    assert main(["dataset", "flow", str(root)]) == 0
+    info = json.loads((root / "flow" / "flow.json").read_text())
+    maps = sorted((root / "flow").rglob("clip_*.npy"))
+    assert info["clips"] == len(maps) == 72 and info["params"] == FlowParams().model_dump(mode="json")
+    name = next(p for p in maps if p.parent.name == "train")
+    clip = np.load(root / "train" / name.name)
+    assert np.abs(np.load(name).astype(np.float32) - flow_magnitude(clip)).max() < 1e-3
+    train = np.stack([np.load(p).astype(np.float64) for p in maps if p.parent.name == "train"])
+    assert abs(info["mean"] - train.mean()) < 1e-9 and abs(info["std"] - train.std()) < 1e-9
+    assert "flow channel of 72 clips" in capsys.readouterr().out
+
+
+def test_adding_flow_to_a_config_does_not_rebuild_the_clips(tmp_path):
+    from windcam.dataset.build import _config_hash
+
+    base = DatasetConfig(videos=["v.mp4"], station=["s.csv"])
+    with_flow = DatasetConfig(videos=["v.mp4"], station=["s.csv"], flow=True, flow_params={"cap_px": 2.0})
+    v = tmp_path / "v.mp4"
+    s = tmp_path / "s.csv"
+    v.write_bytes(b"x")
+    s.write_bytes(b"y")
+    assert _config_hash(base, [v], [s]) == _config_hash(with_flow, [v], [s])
+    assert _config_hash(base.model_copy(update={"blur_threshold": 10.0}), [v], [s]) != _config_hash(base, [v], [s])

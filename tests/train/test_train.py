@@ -1,0 +1,134 @@
+"""Training: overfits a tiny dataset, is deterministic, resumes bit-exactly, writes its artefacts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from windcam.errors import ConfigError
+from windcam.models import create_model
+from windcam.models.checkpoint import load_checkpoint
+from windcam.progress import ProgressUpdate
+from windcam.train import TrainConfig, train
+from windcam.train.data import ClipDataset, Norm
+
+FAST = dict(batch_size=8, threads=1, lr=3e-3)
+
+
+def _weights(path):
+    return load_checkpoint(path).model_state
+
+
+def test_overfits_a_tiny_dataset(tiny_dataset, tmp_path):
+    """Loss on the training clips (eval mode, no dropout) falls by >= 90 % from the initial model's."""
+    cfg = TrainConfig(dataset=str(tiny_dataset), task="regression", max_epochs=40, early_stop_patience=100,
+                      weight_decay=0, **FAST)
+    result = train(cfg, tmp_path / "run")
+    ck = load_checkpoint(tmp_path / "run" / "last.safetensors")
+    ds = ClipDataset(tiny_dataset, "train", Norm.from_dict(ck.header["norm"]), task="regression",
+                     bins_kmh=tuple(ck.header["bins_kmh"]))
+    x = torch.from_numpy(np.stack([ds[i][0] for i in range(len(ds))]))
+    y = torch.from_numpy(ds.wind_kmh)
+    torch.manual_seed(cfg.seed)
+    initial = create_model("phase1-cnn", task="regression", in_channels=20).eval()
+    loss = torch.nn.SmoothL1Loss()
+    with torch.no_grad():
+        before, after = float(loss(initial(x), y)), float(loss(ck.build_model()(x), y))
+    assert after <= 0.1 * before, (before, after)
+    assert result.epochs == 40 and len(result.history) == 40
+    for name in ("best.safetensors", "last.safetensors", "history.csv", "training_curves.png"):
+        assert (tmp_path / "run" / name).stat().st_size > 0
+
+
+def test_two_runs_with_seed_42_give_identical_weights(tiny_dataset, tmp_path):
+    cfg = TrainConfig(dataset=str(tiny_dataset), max_epochs=2, **FAST)
+    train(cfg, tmp_path / "a")
+    train(cfg, tmp_path / "b")
+    a, b = _weights(tmp_path / "a" / "last.safetensors"), _weights(tmp_path / "b" / "last.safetensors")
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    c = train(cfg.model_copy(update={"seed": 7}), tmp_path / "c")
+    assert c.epochs == 2
+    assert not np.array_equal(a["head.3.weight"], _weights(tmp_path / "c" / "last.safetensors")["head.3.weight"])
+
+
+def test_resume_equals_an_uninterrupted_run(tiny_dataset, tmp_path):
+    cfg = TrainConfig(dataset=str(tiny_dataset), task="regression", max_epochs=4, early_stop_patience=100, **FAST)
+    train(cfg, tmp_path / "whole")
+
+    def stop_after_two(u: ProgressUpdate) -> None:
+        if u.overall and u.done == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, tmp_path / "cut", progress=stop_after_two)
+    assert len(load_checkpoint(tmp_path / "cut" / "last.safetensors").header["history"]) == 2
+    with pytest.raises(ConfigError, match=r"\(resume\)"):
+        train(cfg, tmp_path / "cut")
+    resumed = train(cfg, tmp_path / "cut", resume=True)
+    assert resumed.epochs == 4
+    a, b = _weights(tmp_path / "whole" / "last.safetensors"), _weights(tmp_path / "cut" / "last.safetensors")
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    whole = load_checkpoint(tmp_path / "whole" / "last.safetensors").header["history"]
+    assert [h["val_loss"] for h in resumed.history] == [h["val_loss"] for h in whole]
+
+
+def test_checkpoint_header_describes_the_run(tiny_dataset, tmp_path):
+    train(TrainConfig(dataset=str(tiny_dataset), max_epochs=1, **FAST), tmp_path / "r")
+    h = load_checkpoint(tmp_path / "r" / "best.safetensors").header
+    assert h["model"] == "phase1-cnn" and h["task"] == "classification" and h["in_channels"] == 20
+    assert h["clip"]["out_size"] == 32 and h["clip"]["n_frames"] == 20
+    assert h["bins_kmh"] == [5, 10, 15, 20, 25, 30, 35]
+    assert 0 < h["norm"]["mean"] < 1 and h["norm"]["flow_mean"] is None
+    assert len(h["data_digest"]) == 64 and "torch" in h["versions"] and h["parameters"] == 452_840
+    assert "resume" not in h and "resume" in load_checkpoint(tmp_path / "r" / "last.safetensors").header
+
+
+def test_motion_cnn_trains_on_the_stored_flow_channel(tiny_flow_dataset, tmp_path):
+    result = train(TrainConfig(dataset=str(tiny_flow_dataset), model="motion-cnn", max_epochs=1, **FAST),
+                   tmp_path / "m")
+    h = load_checkpoint(tmp_path / "m" / "best.safetensors").header
+    assert h["in_channels"] == 21 and h["task"] == "regression" and h["uses_flow"]
+    assert h["norm"]["flow_params"]["norm"] == "fixed" and result.epochs == 1
+
+
+def test_motion_cnn_needs_a_flow_channel(tiny_dataset, tmp_path):
+    from windcam.errors import DatasetError
+
+    with pytest.raises(DatasetError, match="windcam dataset flow"):
+        train(TrainConfig(dataset=str(tiny_dataset), model="motion-cnn", max_epochs=1), tmp_path / "m")
+
+
+def test_stored_flow_equals_flow_at_load_time(tiny_flow_dataset):
+    from windcam.train.data import read_norm
+
+    norm = read_norm(tiny_flow_dataset, flow=True)
+    stored = ClipDataset(tiny_flow_dataset, "train", norm, task="regression", bins_kmh=(5.0,))
+    live = ClipDataset(tiny_flow_dataset, "train", norm, task="regression", bins_kmh=(5.0,), flow_source="load")
+    a, b = stored[3][0], live[3][0]
+    assert a.shape == (21, 32, 32)
+    assert np.array_equal(a[:20], b[:20])
+    assert np.abs(a[20] - b[20]).max() * norm.flow_std < 1e-3  # float16 storage of a [0, 1] map
+
+
+def test_config_defaults_follow_table_4_4():
+    c = TrainConfig(dataset="d")
+    assert (c.lr, c.betas, c.weight_decay, c.batch_size, c.resolved_epochs, c.plateau_factor, c.plateau_patience,
+            c.early_stop_patience, c.early_stop_min_delta, c.resolved_delta, c.seed) == \
+        (1e-4, (0.9, 0.999), 1e-4, 32, 50, 0.5, 3, 5, 1e-3, 1.0, 42)
+    m = TrainConfig(dataset="d", model="motion-cnn")
+    assert (m.resolved_task, m.resolved_epochs, m.resolved_delta) == ("regression", 120, 3.6)
+    with pytest.raises(ValueError, match="regressor"):
+        TrainConfig(dataset="d", model="motion-cnn", task="classification")
+
+
+def test_epoch_clips_makes_longer_epochs_from_successive_passes(tiny_dataset, tmp_path):
+    from windcam.train.loop import epoch_order
+
+    order = epoch_order(48, 120, seed=42, epoch=3)
+    assert order.size == 120 and set(np.bincount(order, minlength=48)) <= {2, 3}
+    assert np.array_equal(epoch_order(48, None, seed=42, epoch=3), order[:48])  # one pass: the first permutation
+    seen = []
+    train(TrainConfig(dataset=str(tiny_dataset), max_epochs=1, epoch_clips=100, **FAST), tmp_path / "r",
+          progress=lambda u: seen.append(u) if not u.overall else None)
+    assert seen[-1].done == seen[-1].total == 100
