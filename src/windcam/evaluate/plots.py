@@ -50,7 +50,7 @@ def plot_scatter(y_true: np.ndarray, y_pred: np.ndarray, path: str | Path, *, ti
     ax.scatter(y_true, y_pred, s=6, alpha=0.35, edgecolors="none")
     top = float(max(np.max(y_true, initial=1), np.max(y_pred, initial=1))) * 1.05
     ax.plot([0, top], [0, top], "k--", lw=1, label="y = x")
-    ax.set(xlim=(0, top), ylim=(min(0, float(np.min(y_pred, initial=0))), top), xlabel="true wind, km/h",
+    ax.set(xlim=(0, top), ylim=(min(0, float(np.min(y_pred, initial=0))), top), xlabel="label (station) wind, km/h",
            ylabel="predicted wind, km/h", title=title)
     ax.legend(loc="upper left")
     ax.grid(alpha=0.3)
