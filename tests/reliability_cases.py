@@ -170,6 +170,19 @@ CASES: list[Case] = [
         shutil.copy(TREE, d / "tree_window.mp4"), shutil.copy(TREE, d / "20240501T120000Z.mp4"), _station(d),
         ["dataset", "build", str(_write(d, "c.yaml", "videos: ['*.mp4']\nstation: [wind.csv]\n")), "--out", "ds"])[-1],
          0, "skipped: tree_window.mp4: no UTC start time in the file name"),
+    # ---- models (issue #10): checkpoints are never unpickled
+    Case("models", "a pickle (e.g. a `torch.save` .pt) given as a checkpoint",
+         lambda d: (shutil.copy(TREE, d / "tree.mp4"),
+                    ["predict", str(_write_bytes(d, "model.pt", b"\x80\x04K\x01.")), "tree.mp4", "--out", "p"])[-1], 1,
+         "is a pickle: windcam loads only its own safetensors checkpoints", ("p",)),
+    Case("models", "a zip archive (`torch.save`'s format) given as a checkpoint",
+         lambda d: ["export", str(_write_bytes(d, "m.safetensors", b"PK\x03\x04" + bytes(40))), "--onnx"], 1,
+         "is a zip archive (torch.save)"),
+    Case("models", "a checkpoint that does not exist",
+         lambda d: ["evaluate", "none.safetensors", ".", "--out", "e"], 1, "checkpoint none.safetensors does not exist"),
+    Case("models", "training config with a misspelt key",
+         lambda d: ["train", str(_write(d, "t.yaml", "dataset: ds\nlearning_rate: 0.001\n")), "--out", "r"], 2,
+         "learning_rate"),
 ]
 
 

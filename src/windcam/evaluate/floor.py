@@ -41,9 +41,9 @@ def true_wind_for_clips(meta: pd.DataFrame, sim_dir: str | Path, clip: ClipSpec)
     return out
 
 
-def clip_floor(meta: pd.DataFrame, sim_dir: str | Path, clip: ClipSpec) -> dict[str, float]:
-    """MAE and RMSE of the labels against the true local wind over the clips of ``meta``."""
-    true = true_wind_for_clips(meta, sim_dir, clip)
+def clip_floor(meta: pd.DataFrame, true: np.ndarray) -> dict[str, float]:
+    """MAE and RMSE of the labels of ``meta`` against their true local wind ``true`` (km/h,
+    from :func:`true_wind_for_clips`)."""
     label = meta["wind_kmh"].to_numpy(float)
     ok = np.isfinite(true) & np.isfinite(label)
     err = label[ok] - true[ok]

@@ -99,10 +99,9 @@ def _floor(ds: ClipDataset, sim: str | Path, header: dict[str, Any], raw: np.nda
     from windcam.clips import ClipSpec
     from windcam.evaluate.floor import clip_floor, true_wind_for_clips
 
-    clip = ClipSpec(**header["clip"])
-    extra: dict[str, Any] = {"floor": clip_floor(ds.meta, sim, clip)}
+    true = true_wind_for_clips(ds.meta, sim, ClipSpec(**header["clip"]))
+    extra: dict[str, Any] = {"floor": clip_floor(ds.meta, true)}
     if header["task"] == "regression":
-        true = true_wind_for_clips(ds.meta, sim, clip)
         ok = np.isfinite(true)
         extra["mae_vs_true_local_wind_kmh"] = float(np.mean(np.abs(raw[ok] - true[ok])))
     return extra
