@@ -91,4 +91,5 @@ def test_grid_ranks_pairs_by_validation_mae(tiny_dataset, tmp_path):
     assert list(table["rank"]) == [1, 2] and table["val_mae_kmh"].is_monotonic_increasing
     assert (tmp_path / "grid" / "grid.md").read_text().startswith("| rank | lr | batch")
     assert {"lr0.001_b8", "lr0.0001_b16"} <= {p.name for p in (tmp_path / "grid").iterdir()}
-    assert len(GridConfig(train=cfg.train).pairs) == 5  # Table A.3
+    # Table A.3 of the seed: the five (lr, batch) pairs, (1e-4, 32) chosen
+    assert GridConfig(train=cfg.train).pairs == [(1e-3, 16), (1e-3, 32), (1e-4, 16), (1e-4, 32), (1e-5, 32)]

@@ -11,7 +11,7 @@ from windcam.config import StageConfig
 __all__ = ["GRID_TABLE_A3", "GridConfig", "TrainConfig"]
 
 #: (lr, batch) pairs of the seed's grid search (Appendix A.3).
-GRID_TABLE_A3: tuple[tuple[float, int], ...] = ((1e-3, 32), (5e-4, 32), (1e-4, 32), (1e-4, 16), (5e-5, 32))
+GRID_TABLE_A3: tuple[tuple[float, int], ...] = ((1e-3, 16), (1e-3, 32), (1e-4, 16), (1e-4, 32), (1e-5, 32))
 
 
 class TrainConfig(StageConfig):
