@@ -39,8 +39,9 @@ def train(
 
     cfg = load_config(config, TrainConfig)
     if device is not None:
+        if device not in ("auto", "cpu", "cuda"):
+            raise ConfigError(f"--device must be auto, cpu or cuda, got {device!r}")
         cfg = cfg.model_copy(update={"device": device})
-        TrainConfig.model_validate(cfg.model_dump())
     with progress_display("epochs") as progress:
         result = run_train(cfg, out, base_dir=config.parent, resume=resume, progress=progress)
     h = result.history[result.best_epoch - 1] if result.best_epoch else result.history[-1]
