@@ -37,3 +37,20 @@ def test_adding_flow_to_a_config_does_not_rebuild_the_clips(tmp_path):
     s.write_bytes(b"y")
     assert _config_hash(base, [v], [s]) == _config_hash(with_flow, [v], [s])
     assert _config_hash(base.model_copy(update={"blur_threshold": 10.0}), [v], [s]) != _config_hash(base, [v], [s])
+
+
+def test_build_with_flow_true_stores_the_channel_and_the_same_clips(sim_run, built, tmp_path):
+    from tests.dataset.conftest import write_config
+    from windcam.config import load_config
+    from windcam.dataset import build_dataset, data_file_digests
+
+    _, sim = sim_run
+    _, plain, _ = built
+    cfg_path = write_config(sim, flow=True)
+    out = tmp_path / "ds"
+    build_dataset(load_config(cfg_path, DatasetConfig), out, base_dir=sim, cfg_text=cfg_path.read_text())
+    info = json.loads((out / "flow" / "flow.json").read_text())
+    assert info["clips"] == len(list((out / "flow").rglob("clip_*.npy"))) > 0
+    ours, theirs = data_file_digests(out), data_file_digests(plain)
+    clips = [k for k in theirs if k.endswith(".npy")]
+    assert clips and all(ours[k] == theirs[k] for k in clips)
