@@ -54,3 +54,23 @@ def test_core_commands_run_without_torch(tmp_path):
         """)
     assert proc.returncode == 0, proc.stderr
     assert "codes [0, 0, 0, 0, 0, 0]" in proc.stdout and "PRINCE GEORGE" in proc.stdout
+
+
+def test_onnx_prediction_runs_without_torch(tmp_path, tiny_dataset):
+    """An exported model predicts on real footage in a process that cannot import torch."""
+    from tests.conftest import TREE_VIDEO
+    from windcam.models.backend import export_onnx
+    from windcam.train import TrainConfig, train
+
+    train(TrainConfig(dataset=str(tiny_dataset), task="regression", max_epochs=1, batch_size=8, threads=1),
+          tmp_path / "r")
+    onnx_path = export_onnx(tmp_path / "r" / "best.safetensors")
+    proc = run_blocked(f"""
+        from windcam.cli import main
+        print("code", main(["predict", {str(onnx_path)!r}, {str(TREE_VIDEO)!r}, "--out", {str(tmp_path / "p")!r},
+                            "--backend", "onnx"]))
+        print("torch imported", any(m.split(".")[0] == "torch" for m in sys.modules))
+        """)
+    assert proc.returncode == 0, proc.stderr
+    assert "code 0" in proc.stdout and "torch imported False" in proc.stdout
+    assert (tmp_path / "p" / "predictions.csv").read_text().startswith("t_mid_utc,t_mid_s,wind_kmh")
