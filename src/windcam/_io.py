@@ -14,9 +14,10 @@ import os
 import secrets
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
-__all__ = ["IMAGE_FORMATS", "atomic_path", "check_image_path", "commit_temp", "save_figure_atomic", "temp_path_for",
-           "write_bytes_atomic", "write_json_atomic", "write_text_atomic"]
+__all__ = ["IMAGE_FORMATS", "atomic_path", "check_image_path", "commit_temp", "pyplot", "save_figure_atomic",
+           "temp_path_for", "write_bytes_atomic", "write_json_atomic", "write_text_atomic"]
 
 #: Every temporary file windcam makes ends with this (after the real suffix's stem).
 TEMP_MARK = ".windcam-tmp"
@@ -113,6 +114,16 @@ def write_text_atomic(path: str | Path, text: str, *, encoding: str = "utf-8") -
 def write_json_atomic(path: str | Path, obj: object) -> Path:
     """Write ``obj`` as indented, key-sorted JSON (deterministic bytes) atomically."""
     return write_text_atomic(path, json.dumps(obj, indent=2, sort_keys=True) + "\n")
+
+
+def pyplot() -> Any:
+    """``matplotlib.pyplot`` on the headless Agg backend (every figure windcam writes)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
 
 
 def save_figure_atomic(fig: object, path: str | Path) -> Path:

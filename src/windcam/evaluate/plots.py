@@ -9,20 +9,11 @@ import numpy as np
 __all__ = ["plot_confusion", "plot_scatter"]
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_confusion(counts: np.ndarray, normalised: np.ndarray, names: list[str], path: str | Path) -> Path:
     """Two panels: row-normalised (recall per true class) and counts."""
-    from windcam._io import save_figure_atomic
+    from windcam._io import pyplot, save_figure_atomic
 
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
     for ax, mat, title, fmt in ((axes[0], normalised, "normalised by true class", "{:.2f}"),
                                 (axes[1], counts, "counts", "{:d}")):
@@ -43,9 +34,9 @@ def plot_confusion(counts: np.ndarray, normalised: np.ndarray, names: list[str],
 
 def plot_scatter(y_true: np.ndarray, y_pred: np.ndarray, path: str | Path, *, title: str = "") -> Path:
     """Predicted vs true wind with the diagonal, km/h."""
-    from windcam._io import save_figure_atomic
+    from windcam._io import pyplot, save_figure_atomic
 
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(4.8, 4.6), constrained_layout=True)
     ax.scatter(y_true, y_pred, s=6, alpha=0.35, edgecolors="none")
     top = float(max(np.max(y_true, initial=1), np.max(y_pred, initial=1))) * 1.05

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from scipy.special import softmax
 
 from windcam._io import write_json_atomic, write_text_atomic
 from windcam.clips import bin_names, class_ids
@@ -74,9 +75,9 @@ def evaluate(checkpoint: str | Path, dataset: str | Path, out: str | Path, *, sp
         metrics = classification_report(ds.class_id, cls, groups, n_classes=len(bins) + 1, train_freq=freq,
                                          n_boot=n_boot, seed=seed)
         pred["class_id"], pred["pred_class_id"] = ds.class_id, cls
-        ex = np.exp(raw - raw.max(axis=1, keepdims=True))
+        prob = softmax(raw, axis=1)
         for k in range(raw.shape[1]):
-            pred[f"p{k}"] = (ex[:, k] / ex.sum(axis=1)).round(6)
+            pred[f"p{k}"] = prob[:, k].round(6)
         figures = [plot_confusion(np.asarray(metrics["confusion_counts"]),
                                   np.asarray(metrics["confusion_normalised"]), names, out / "confusion.png")]
     else:

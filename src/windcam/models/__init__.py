@@ -17,7 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["ModelEntry", "create_model", "list_models", "model_entry", "parameter_count"]
+__all__ = ["ModelEntry", "build_model", "create_model", "list_models", "model_entry", "parameter_count"]
 
 
 @dataclass(frozen=True)
@@ -74,6 +74,15 @@ def create_model(name: str, **kw: Any) -> Any:
     entry = model_entry(name)
     kw.setdefault("in_channels", entry.in_channels)
     return entry.builder(**kw)
+
+
+def build_model(name: str, *, in_channels: int, task: str, bins_kmh: tuple[float, ...]) -> Any:
+    """The model a checkpoint header (or a training run) describes: a classifier gets one
+    class per bin of ``bins_kmh`` (edges) plus the open top bin."""
+    kw: dict[str, Any] = {"in_channels": in_channels, "task": task}
+    if "classification" in model_entry(name).tasks:
+        kw["n_classes"] = len(bins_kmh) + 1
+    return create_model(name, **kw)
 
 
 def parameter_count(model: Any) -> int:

@@ -65,13 +65,10 @@ class Checkpoint:
         """The model with its weights, in eval mode (needs torch)."""
         import torch
 
-        from windcam.models import create_model
+        from windcam.models import build_model
 
         h = self.header
-        kw = {"in_channels": h["in_channels"], "task": h["task"]}
-        if h["model"] == "phase1-cnn":
-            kw["n_classes"] = len(h["bins_kmh"]) + 1
-        model = create_model(h["model"], **kw)
+        model = build_model(h["model"], in_channels=h["in_channels"], task=h["task"], bins_kmh=tuple(h["bins_kmh"]))
         state = {k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in self.model_state.items()}
         try:
             model.load_state_dict(state, strict=True)

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from scipy.special import softmax
 
 from windcam._io import write_json_atomic, write_text_atomic
 from windcam.clips import ClipSpec, class_ids
@@ -55,8 +56,7 @@ def _outputs_to_table(raw: np.ndarray, header: dict[str, Any]) -> pd.DataFrame:
     from windcam.train.loop import bin_centres_kmh
 
     if header["task"] == "classification":
-        ex = np.exp(raw - raw.max(axis=1, keepdims=True))
-        prob = ex / ex.sum(axis=1, keepdims=True)
+        prob = softmax(raw, axis=1)
         cls = prob.argmax(axis=1)
         table = pd.DataFrame({"wind_kmh": bin_centres_kmh(tuple(header["bins_kmh"]))[cls], "class_id": cls})
         for k in range(prob.shape[1]):
@@ -150,10 +150,9 @@ def _with_station(table: pd.DataFrame, h: dict[str, Any], station: list[str], st
 
 
 def _plot(table: pd.DataFrame, path: Path, *, title: str) -> None:
-    import matplotlib
+    from windcam._io import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     from windcam._io import save_figure_atomic
 

@@ -458,10 +458,9 @@ class _YoloExport:
 def _write_preview(path: Path, previews: list[tuple[np.ndarray, pd.DataFrame]], windows: pd.DataFrame,
                    hourly: WindSeries, plan: DayPlan) -> None:
     """Contact sheet of frames with crown boxes, and the wind series under it."""
-    import matplotlib
+    from windcam._io import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     tiles = []
     for frame, rows in previews:

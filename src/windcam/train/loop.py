@@ -24,7 +24,7 @@ import numpy as np
 
 from windcam.clips import BINS_KMH
 from windcam.errors import CheckpointError, ConfigError
-from windcam.models import create_model, model_entry, parameter_count
+from windcam.models import build_model, model_entry, parameter_count
 from windcam.models.checkpoint import load_checkpoint, package_versions, save_checkpoint
 from windcam.progress import Progress, ProgressUpdate
 from windcam.train.config import TrainConfig
@@ -118,11 +118,12 @@ class _Run:
         self.val_ds = ClipDataset(root, "val", self.norm, task=self.task, bins_kmh=self.bins)
         in_channels = self.train_ds.shape[0]
         _seed_all(cfg.seed)
-        kw: dict[str, Any] = {"in_channels": in_channels, "task": self.task}
-        if cfg.model == "phase1-cnn":
-            kw["n_classes"] = len(self.bins) + 1
-        self.model = create_model(cfg.model, **kw).to(self.device)
+        self.model = build_model(cfg.model, in_channels=in_channels, task=self.task,
+                                 bins_kmh=self.bins).to(self.device)
         self.in_channels = in_channels
+        # what every checkpoint of the run repeats: computed once, not per save
+        self.provenance = {"versions": package_versions(), "data_digest": data_digest(root), "dataset": str(root),
+                           "train_config": cfg.model_dump(mode="json")}
         self.opt = torch.optim.Adam(self.model.parameters(), lr=cfg.lr, betas=cfg.betas,
                                     weight_decay=cfg.weight_decay)
         self.sched = torch.optim.lr_scheduler.ReduceLROnPlateau(self.opt, mode="min", factor=cfg.plateau_factor,
@@ -190,9 +191,7 @@ class _Run:
                 "bins_kmh": list(self.bins), "norm": self.norm.to_dict(), "clip": self.clip,
                 "uses_flow": self.norm.flow_mean is not None, "history": self.history,
                 "best_epoch": self.best_epoch, "best_val_loss": self.best_val,
-                "train_config": cfg.model_dump(mode="json"), "versions": package_versions(),
-                "data_digest": data_digest(self.root), "dataset": str(self.root),
-                "parameters": parameter_count(self.model)}
+                "parameters": parameter_count(self.model), **self.provenance}
 
     def save(self, name: str, *, with_optimiser: bool) -> None:
         tensors = {f"model.{k}": v for k, v in self.model.state_dict().items()}

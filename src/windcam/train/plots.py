@@ -10,10 +10,9 @@ __all__ = ["plot_history"]
 
 def plot_history(history: list[dict[str, float]], path: str | Path, *, task: str) -> Path:
     """Write the training curves of ``history`` (rows of ``history.csv``) to ``path``."""
-    import matplotlib
+    from windcam._io import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     from windcam._io import save_figure_atomic
 

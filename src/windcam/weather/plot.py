@@ -31,10 +31,9 @@ def _broken_at_gaps(series: WindSeries, max_gap: pd.Timedelta | str | None) -> t
 def plot_series(series: WindSeries, path: str | Path, *, max_gap: pd.Timedelta | str | None = None) -> Path:
     """Write a PNG of wind speed over time, with missing hours marked and the line broken
     across gaps longer than ``max_gap`` (default 2 × cadence), atomically."""
-    import matplotlib
+    from windcam._io import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     path = check_image_path(path)
     fig, ax = plt.subplots(figsize=(10, 3.2), dpi=110)
