@@ -38,19 +38,32 @@ _LOOPBACK = ("127.", "localhost", "::1")
 
 
 @pytest.fixture(autouse=True)
-def _no_network(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Tests may talk to loopback only: any other connection attempt fails the test."""
+def network_attempts(monkeypatch: pytest.MonkeyPatch) -> list[object]:
+    """Tests may talk to loopback only: any other connection attempt raises, and is recorded
+    in the returned list (for code that swallows the error, e.g. Ultralytics' online checks;
+    a test asserts the list is empty). Name resolution is blocked the same way."""
     import socket
 
+    attempts: list[object] = []
     real_connect = socket.socket.connect
+    real_getaddrinfo = socket.getaddrinfo
 
     def guarded(self: socket.socket, address: object) -> object:
         host = address[0] if isinstance(address, tuple) else str(address)
         if isinstance(host, str) and (host.startswith(_LOOPBACK) or self.family == socket.AF_UNIX):
             return real_connect(self, address)
+        attempts.append(address)
         raise RuntimeError(f"test tried to reach the network: {address!r}")
 
+    def resolve(host: object, *args: object, **kwargs: object) -> object:
+        if host is None or (isinstance(host, str) and host.startswith(_LOOPBACK)):
+            return real_getaddrinfo(host, *args, **kwargs)  # type: ignore[arg-type]
+        attempts.append(host)
+        raise socket.gaierror(f"test tried to resolve {host!r}")
+
     monkeypatch.setattr(socket.socket, "connect", guarded)
+    monkeypatch.setattr(socket, "getaddrinfo", resolve)
+    return attempts
 
 
 @pytest.fixture(scope="session")

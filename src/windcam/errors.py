@@ -52,3 +52,12 @@ class DatasetError(WindcamError):
 class CheckpointError(WindcamError):
     """A model file is not a windcam checkpoint (pickles are refused unread), is damaged,
     or does not match the data it is given."""
+
+
+class DetectorError(WindcamError):
+    """Detector weights are missing or unreadable, or a detector dataset / annotation export
+    is not what was expected."""
+
+
+class TrackError(WindcamError):
+    """A detections file for the tracker cannot be read or is not in MOT format."""

@@ -49,12 +49,14 @@ def _root(
 
 
 def _register() -> None:
-    from windcam.cli import dataset, inspect, models, sim, weather
+    from windcam.cli import dataset, detector, inspect, models, sim, track, weather
 
     app.add_typer(weather.app, name="weather")
     app.add_typer(dataset.app, name="dataset")
     app.add_typer(inspect.app, name="inspect")
+    app.add_typer(detector.app, name="detector")
     app.command("sim")(sim.sim)
+    app.command("track")(track.track)
     for command in (models.models, models.train, models.grid, models.evaluate, models.predict, models.export):
         app.command(command.__name__)(command)
 

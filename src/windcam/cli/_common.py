@@ -34,6 +34,7 @@ SETTING_FLAGS = {
     "start_utc": "--start-utc",
     "backend": "--backend",
     "device": "--device",
+    "images_dir": "--images",
 }
 
 

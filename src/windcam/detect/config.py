@@ -1,0 +1,48 @@
+"""Settings of the detection stage (SPEC §5, seed §4.3.3)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from windcam.config import StageConfig
+
+__all__ = ["DetectConfig", "VegetationConfig"]
+
+
+class VegetationConfig(StageConfig):
+    """The training-free detector: foliage by colour and texture, crowns by morphology."""
+
+    work_width: int = Field(320, ge=64, le=1920, description="Frames are analysed at this width, px.")
+    exg_min: float = Field(0.04, ge=-1, le=1, description="Excess green (2g − r − b of chromaticities) above "
+                                                          "which a pixel is foliage.")
+    texture_min: float = Field(6.0, ge=0, description="Mean |Laplacian| (grey levels, after a 1.5 px blur) that "
+                                                            "separates textured foliage from smooth sky.")
+    sky_colour_dist: float = Field(18.0, ge=0, description="Above the horizon, a pixel this far (CIELAB) from "
+                                                           "its row's sky colour is foliage (pale or sunlit "
+                                                           "crowns that are not green).")
+    ground_colour_dist: float = Field(18.0, ge=0, description="Below the horizon, a pixel this far (CIELAB) from "
+                                                              "its row's ground colour is a crown in front.")
+    open_frac: float = Field(0.025, ge=0, le=0.2, description="Opening kernel, share of the frame width: "
+                                                              "removes trunks, twigs and specks.")
+    close_frac: float = Field(0.02, ge=0, le=0.2, description="Closing kernel, share of the frame width: joins "
+                                                              "a crown's leaves and branches.")
+    min_area_frac: float = Field(0.004, ge=0, le=0.5, description="Smallest crown, share of the frame area.")
+    split_min_dist_frac: float = Field(1.0, ge=0, le=2, description="Watershed seeds (distance-transform "
+                                                                   "maxima) must lie this many crown radii apart.")
+
+
+class DetectConfig(StageConfig):
+    """Crown detection: model, input size and the seed's post-processing."""
+
+    conf_threshold: float = Field(0.35, ge=0, le=1, description="Keep boxes with confidence ≥ this (seed: 0.35).")
+    iou_threshold: float = Field(0.5, ge=0, le=1, description="NMS IoU threshold (seed: 0.5).")
+    imgsz: int = Field(640, ge=32, le=4096, description="Network input, px on the long side (multiple of 32).")
+    rect: bool = Field(True, description="Pad the short side only to a multiple of 32 (16:9 at 640 → 384×640) "
+                                         "instead of a square imgsz×imgsz.")
+    max_det: int = Field(300, ge=1, le=3000, description="At most this many boxes per frame.")
+    batch: int = Field(8, ge=1, le=256, description="Frames per network call.")
+    threads: int = Field(2, ge=1, le=256, description="CPU threads for inference (torch / ONNX Runtime).")
+    device: Literal["cpu", "cuda", "auto"] = Field("cpu", description="Where the yolo backend runs.")
+    vegetation: VegetationConfig = Field(default_factory=VegetationConfig)

@@ -1,0 +1,104 @@
+"""YOLO-format detection datasets: read a ``data.yaml`` split as (image, boxes) pairs."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from windcam.errors import DetectorError
+
+__all__ = ["IMAGE_SUFFIXES", "LabelledImage", "label_path", "read_labels", "read_split", "write_labels"]
+
+IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".webp")
+
+
+@dataclass(frozen=True)
+class LabelledImage:
+    """One annotated frame: its file and true boxes (m, 4) xyxy in pixels."""
+
+    image: Path
+    xyxy: np.ndarray
+
+
+def label_path(image: Path) -> Path:
+    """The label file Ultralytics pairs with ``image``: ``…/images/…/x.jpg`` → ``…/labels/…/x.txt``."""
+    parts = list(image.parts)
+    for i in range(len(parts) - 1, -1, -1):
+        if parts[i] == "images":
+            parts[i] = "labels"
+            break
+    return Path(*parts).with_suffix(".txt")
+
+
+def read_labels(path: Path, width: int, height: int) -> np.ndarray:
+    """YOLO label lines ``class cx cy w h`` (normalised) → boxes (m, 4) xyxy in pixels."""
+    if not path.is_file():
+        return np.zeros((0, 4), np.float32)
+    rows = []
+    for k, line in enumerate(path.read_text().splitlines(), 1):
+        if not line.strip():
+            continue
+        fields = line.split()
+        try:
+            values = [float(v) for v in fields]
+        except ValueError:
+            values = []
+        if len(values) != 5 or not all(0 <= v <= 1 for v in values[1:]):
+            raise DetectorError(f"{path}:{k}: expected 'class cx cy w h' with coordinates in [0, 1], got {line!r}")
+        rows.append(values[1:])
+    if not rows:
+        return np.zeros((0, 4), np.float32)
+    cx, cy, w, h = np.array(rows, np.float64).T
+    return np.stack([(cx - w / 2) * width, (cy - h / 2) * height, (cx + w / 2) * width, (cy + h / 2) * height],
+                    axis=1).astype(np.float32)
+
+
+def write_labels(path: Path, xyxy: np.ndarray, width: int, height: int) -> None:
+    """Boxes (m, 4) xyxy pixels → a YOLO label file (class 0)."""
+    lines = [f"0 {(a + c) / 2 / width:.6f} {(b + d) / 2 / height:.6f} {(c - a) / width:.6f} {(d - b) / height:.6f}"
+             for a, b, c, d in np.asarray(xyxy, np.float64).reshape(-1, 4)]
+    path.write_text("\n".join(lines) + ("\n" if lines else ""))
+
+
+def _split_dirs(data_yaml: Path, split: str) -> list[Path]:
+    try:
+        data = yaml.safe_load(data_yaml.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise DetectorError(f"detector dataset {data_yaml} cannot be read: {exc}") from None
+    if not isinstance(data, dict) or split not in data:
+        have = sorted(k for k in (data or {}) if k in ("train", "val", "test"))
+        raise DetectorError(f"detector dataset {data_yaml} has no '{split}' split (it has: {', '.join(have)})")
+    root = Path(data.get("path") or data_yaml.parent)
+    if not root.is_absolute():
+        root = data_yaml.parent / root
+    entries = data[split] if isinstance(data[split], list) else [data[split]]
+    return [p if p.is_absolute() else root / p for p in map(Path, entries)]
+
+
+def read_split(data_yaml: str | Path, split: str = "val") -> list[LabelledImage]:
+    """Every image of one split of an Ultralytics dataset, with its true boxes."""
+    import cv2
+
+    data_yaml = Path(data_yaml)
+    if not data_yaml.is_file():
+        raise DetectorError(f"detector dataset {data_yaml} does not exist")
+    out = []
+    for folder in _split_dirs(data_yaml, split):
+        if not folder.is_dir():
+            raise DetectorError(f"{data_yaml}: {split} folder {folder} does not exist")
+        for image in sorted(p for p in folder.rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES):
+            h, w = _image_size(image, cv2)
+            out.append(LabelledImage(image, read_labels(label_path(image), w, h)))
+    if not out:
+        raise DetectorError(f"{data_yaml}: the {split} split holds no images")
+    return out
+
+
+def _image_size(image: Path, cv2) -> tuple[int, int]:
+    img = cv2.imread(str(image))
+    if img is None:
+        raise DetectorError(f"image {image} cannot be decoded")
+    return img.shape[:2]

@@ -1,0 +1,37 @@
+"""Draw detections on frames: green boxes with their confidence (seed Fig. 5.7)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import cv2
+import numpy as np
+
+from windcam.detect.detections import Detections
+
+__all__ = ["GREEN_BGR", "draw_detections"]
+
+GREEN_BGR = (60, 220, 60)
+
+
+def draw_detections(frame: np.ndarray, dets: Detections, *, labels: Sequence[str] | None = None,
+                    colour: tuple[int, int, int] = GREEN_BGR) -> np.ndarray:
+    """A copy of ``frame`` (H, W, 3) uint8 with each box and its label (default: the
+    confidence, and the track id when there is one)."""
+    out = frame.copy()
+    h = frame.shape[0]
+    thick = max(1, round(h / 360))
+    scale = max(0.35, h / 1080 * 0.8)
+    for i, (x1, y1, x2, y2) in enumerate(np.round(dets.xyxy).astype(int)):
+        cv2.rectangle(out, (x1, y1), (x2, y2), colour, thick)
+        if labels is not None:
+            text = labels[i]
+        else:
+            text = f"{dets.confidence[i]:.2f}"
+            if dets.track_id is not None:
+                text = f"#{dets.track_id[i]} {text}"
+        (tw, th), base = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, scale, thick)
+        ty = max(y1, th + base + 2)
+        cv2.rectangle(out, (x1, ty - th - base - 2), (x1 + tw + 4, ty), colour, -1)
+        cv2.putText(out, text, (x1 + 2, ty - base), cv2.FONT_HERSHEY_SIMPLEX, scale, (0, 0, 0), thick, cv2.LINE_AA)
+    return out

@@ -1,0 +1,35 @@
+"""Score a detector on a YOLO-format dataset split (``windcam detector eval``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+
+from windcam.detect import Backend, DetectConfig, open_detector
+from windcam.detect.dataset import read_split
+from windcam.detect.metrics import detection_metrics
+from windcam.progress import Progress, ProgressUpdate
+
+__all__ = ["EVAL_CONF", "evaluate_detector"]
+
+#: Boxes down to this confidence are scored, so the precision-recall curve is complete;
+#: precision and recall are reported at the config's ``conf_threshold``.
+EVAL_CONF = 0.001
+
+
+def evaluate_detector(weights: str | Path, data_yaml: str | Path, *, split: str = "val", backend: Backend = "auto",
+                      cfg: DetectConfig | None = None, progress: Progress | None = None) -> dict[str, object]:
+    """mAP@50, mAP@50-95, precision and recall of a detector on one split of ``data_yaml``."""
+    cfg = cfg or DetectConfig()
+    detector = open_detector(weights, backend=backend, cfg=cfg.model_copy(update={"conf_threshold": EVAL_CONF}))
+    items = read_split(data_yaml, split)
+    preds = []
+    for i in range(0, len(items), cfg.batch):
+        chunk = items[i:i + cfg.batch]
+        preds.extend(detector.detect([cv2.imread(str(it.image)) for it in chunk]))
+        if progress:
+            progress(ProgressUpdate("overall", min(i + cfg.batch, len(items)), len(items)))
+    metrics = detection_metrics(preds, [it.xyxy for it in items], conf_threshold=cfg.conf_threshold)
+    return {**metrics, "detector": str(weights), "backend": detector.name, "split": split,
+            "data": str(data_yaml), "imgsz": cfg.imgsz, "conf_threshold": cfg.conf_threshold}

@@ -1,0 +1,161 @@
+"""Detection at the edges: frames for annotation out of videos, and a detector run over a
+video (MOT-format detections plus an annotated MP4)."""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from windcam._io import write_json_atomic, write_text_atomic
+from windcam.detect.detections import Detections
+from windcam.detect.draw import draw_detections
+from windcam.errors import VideoError
+from windcam.progress import Progress, ProgressUpdate
+from windcam.video.reader import iter_frames, probe
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["DetectionRun", "detect_video", "frame_name", "mot_lines", "sample_frames", "sample_times"]
+
+
+def frame_name(time_utc: pd.Timestamp, video: Path) -> str:
+    """``20240315T110138.250Z_cam1``: the frame's UTC time, then its video's name."""
+    return f"{time_utc.strftime('%Y%m%dT%H%M%S')}.{time_utc.microsecond // 1000:03d}Z_{video.stem}"
+
+
+def sample_times(durations_s: list[float], *, every_s: float, max_frames: int | None) -> list[list[float]]:
+    """Per video (``durations_s``: the time of its last frame), the offsets (s) of the frames
+    to take: every ``every_s`` seconds, then, if
+    more than ``max_frames`` in all, that many spread evenly over all of them (so every
+    video contributes in proportion to its length)."""
+    per_video = [list(np.arange(0.0, max(d, 0.0) + 1e-9, every_s)) for d in durations_s]
+    flat = [(i, t) for i, ts in enumerate(per_video) for t in ts]
+    if max_frames is not None and len(flat) > max_frames:
+        pick = np.unique(np.linspace(0, len(flat) - 1, max_frames).round().astype(int))
+        flat = [flat[k] for k in pick]
+        per_video = [[t for j, t in flat if j == i] for i in range(len(durations_s))]
+    return per_video
+
+
+def sample_frames(videos: list[Path], out: Path, *, starts_utc: list[pd.Timestamp], every_s: float = 5.0,
+                  max_frames: int | None = None, size: tuple[int, int] | None = None,
+                  progress: Progress | None = None) -> list[Path]:
+    """Write frames for annotation: JPEG named by UTC time (:func:`frame_name`), bicubic
+    resize to ``size`` = (width, height), and a JSON sidecar (``time_utc``, ``video``,
+    ``pts_s``). Returns the JPEG paths."""
+    out.mkdir(parents=True, exist_ok=True)
+    infos = [probe(v) for v in videos]
+    # the last frame starts one frame interval before the container's duration
+    lengths = [max(i.duration_s - 1 / i.fps, 0.0) if np.isfinite(i.duration_s) and i.fps > 0 else 0.0
+               for i in infos]
+    plan = sample_times(lengths, every_s=every_s, max_frames=max_frames)
+    written: list[Path] = []
+    total = sum(len(p) for p in plan)
+    for video, info, start, wanted in zip(videos, infos, starts_utc, plan, strict=True):
+        if not wanted:
+            continue
+        queue = list(wanted)
+        half_frame = 0.5 / info.fps if info.fps > 0 else 0.0
+        for t, frame in iter_frames(video):
+            if not queue:
+                break
+            if t + half_frame < queue[0]:  # the frame nearest each wanted time
+                continue
+            queue.pop(0)
+            img = frame.to_ndarray(format="bgr24")
+            if size is not None and (img.shape[1], img.shape[0]) != size:
+                img = cv2.resize(img, size, interpolation=cv2.INTER_CUBIC)
+            when = start + pd.Timedelta(seconds=float(t))
+            stem = frame_name(when, video)
+            path = out / f"{stem}.jpg"
+            ok, data = cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, 95])
+            if not ok:
+                raise VideoError(f"{video}: frame at {t:.3f} s could not be encoded")
+            tmp = path.with_name(f".{path.name}.tmp")
+            tmp.write_bytes(data.tobytes())
+            tmp.replace(path)
+            write_json_atomic(out / f"{stem}.json", {"time_utc": when.isoformat().replace("+00:00", "Z"),
+                                                     "video": str(video), "pts_s": round(float(t), 6)})
+            written.append(path)
+            if progress:
+                progress(ProgressUpdate("overall", len(written), total))
+    return written
+
+
+def mot_lines(frame_index: int, dets: Detections) -> list[str]:
+    """MOT-challenge rows ``frame,id,x,y,w,h,conf,-1,-1,-1`` (frames from 1; id −1 before tracking)."""
+    rows = []
+    ids = dets.track_id if dets.track_id is not None else np.full(len(dets), -1)
+    for (x1, y1, x2, y2), c, i in zip(dets.xyxy, dets.confidence, ids, strict=True):
+        rows.append(f"{frame_index},{int(i)},{x1:.2f},{y1:.2f},{x2 - x1:.2f},{y2 - y1:.2f},{c:.4f},-1,-1,-1")
+    return rows
+
+
+@dataclass(frozen=True)
+class DetectionRun:
+    """What :func:`detect_video` wrote and found."""
+
+    detections_txt: Path
+    annotated_mp4: Path | None
+    frames: int
+    frames_with_detections: int
+    boxes: int
+
+
+def detect_video(detector, video: Path, out: Path, *, every: int = 1, annotate: bool = True,
+                 batch: int = 8, progress: Progress | None = None) -> DetectionRun:
+    """Run ``detector`` on every ``every``-th frame of ``video``; write ``detections.txt``
+    (MOT format, frame numbers counting decoded frames from 1) and ``annotated.mp4``."""
+    from windcam.video.writer import VideoWriter
+
+    info = probe(video)
+    out.mkdir(parents=True, exist_ok=True)
+    lines: list[str] = []
+    n = with_boxes = boxes = 0
+    writer = None
+    if annotate:
+        w, h = info.width - info.width % 2, info.height - info.height % 2
+        writer = VideoWriter(out / "annotated.mp4", width=w, height=h, fps=info.fps / every)
+    pending: list[tuple[int, np.ndarray]] = []
+
+    def flush() -> None:
+        nonlocal with_boxes, boxes
+        found = detector.detect([f for _, f in pending])
+        for (k, frame), dets in zip(pending, found, strict=True):
+            lines.extend(mot_lines(k, dets))
+            with_boxes += bool(len(dets))
+            boxes += len(dets)
+            if writer is not None:
+                rgb = draw_detections(frame, dets)[: writer.height, : writer.width, ::-1]
+                writer.write(np.ascontiguousarray(rgb))
+        pending.clear()
+
+    try:
+        for k, (_, frame) in enumerate(iter_frames(video, prefetch=4), 1):
+            if (k - 1) % every:
+                continue
+            pending.append((k, frame.to_ndarray(format="bgr24")))
+            n += 1
+            if len(pending) >= batch:
+                flush()
+                if progress:
+                    progress(ProgressUpdate("overall", k, info.frames or None))
+        if pending:
+            flush()
+    except BaseException:
+        if writer is not None:
+            writer.abort()
+        raise
+    mp4 = writer.close() if writer is not None else None
+    txt = write_text_atomic(out / "detections.txt", "\n".join(lines) + ("\n" if lines else ""))
+    summary = {"video": str(video), "frames": n, "frames_with_detections": with_boxes, "boxes": boxes,
+               "detector": getattr(detector, "name", type(detector).__name__)}
+    write_json_atomic(out / "summary.json", summary)
+    logger.info("%s", json.dumps(summary))
+    return DetectionRun(txt, mp4, n, with_boxes, boxes)

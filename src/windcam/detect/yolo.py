@@ -1,0 +1,84 @@
+"""Ultralytics YOLOv8 on a ``.pt`` file (the ``yolo`` backend), kept offline."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from windcam.detect.config import DetectConfig
+from windcam.detect.detections import Detections
+from windcam.errors import DetectorError
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["YoloDetector", "load_yolo"]
+
+
+def load_yolo(weights: str | Path, *, threads: int | None = None):  # -> ultralytics.YOLO
+    """An Ultralytics model from a local ``.pt`` (weights) or ``.yaml`` (architecture only).
+
+    Never downloads: a name that is not an existing file is refused (Ultralytics would
+    fetch ``yolov8n.pt`` from the hub), except the architecture names Ultralytics ships
+    inside its package (``yolov8n.yaml`` …), which need no network.
+    """
+    from windcam._offline import ultralytics_offline
+
+    ultralytics_offline()
+    path = Path(weights)
+    if path.suffix not in (".pt", ".yaml", ".yml"):
+        raise DetectorError(f"detector weights {path}: expected a .pt file (or a .yaml architecture)")
+    if path.suffix == ".pt" and not path.is_file():
+        raise DetectorError(f"detector weights {path} do not exist (windcam never downloads weights; give a "
+                            "local .pt, 'default' for the shipped detector, or 'vegetation')")
+    import torch
+    from ultralytics import YOLO
+
+    if threads:
+        torch.set_num_threads(threads)  # Ultralytics would pick cpu_count - 1
+    try:
+        return YOLO(str(path), task="detect")
+    except (FileNotFoundError, RuntimeError, KeyError, ValueError) as exc:
+        raise DetectorError(f"detector weights {path} cannot be loaded: {exc}") from None
+
+
+class YoloDetector:
+    """Detect crowns with Ultralytics' own pre- and post-processing.
+
+    Parameters
+    ----------
+    weights : path
+        A YOLOv8 ``.pt`` file trained on the class ``tree``.
+    cfg : DetectConfig
+        Thresholds, input size, batch, threads and device.
+    """
+
+    name = "yolo"
+
+    def __init__(self, weights: str | Path, cfg: DetectConfig | None = None) -> None:
+        self.cfg = cfg or DetectConfig()
+        self.weights = Path(weights)
+        self.model = load_yolo(self.weights, threads=self.cfg.threads)
+        self.device = _device(self.cfg.device)
+
+    def detect(self, frames: list[np.ndarray]) -> list[Detections]:
+        """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR."""
+        out: list[Detections] = []
+        c = self.cfg
+        for i in range(0, len(frames), c.batch):
+            results = self.model.predict(list(frames[i:i + c.batch]), imgsz=c.imgsz, conf=c.conf_threshold,
+                                         iou=c.iou_threshold, max_det=c.max_det, rect=c.rect, device=self.device,
+                                         verbose=False, half=False)
+            for r in results:
+                boxes = r.boxes
+                out.append(Detections(boxes.xyxy.cpu().numpy(), boxes.conf.cpu().numpy()))
+        return out
+
+
+def _device(device: str) -> str:
+    if device != "auto":
+        return device
+    import torch
+
+    return "cuda:0" if torch.cuda.is_available() else "cpu"

@@ -1,0 +1,57 @@
+"""Fusing the trees of one segment into one wind estimate (seed §4.3.4, Algorithm 4.1).
+
+``weighted`` (default): the confidence-weighted mean Σ c_i v_i / Σ c_i; ``mean``: the
+arithmetic mean; ``max``: the largest per-tree estimate (biased high, kept for the
+ablation of Table 5.4).
+
+The interval comes from the spread of the trees: with n ≥ 2 trees, the weighted mean ±
+t(0.975, n_eff − 1) · s_w / √n_eff, where s_w is the weighted standard deviation of the
+trees' estimates and n_eff = (Σ c)² / Σ c² their effective number (n_eff = n for equal
+confidences); for ``max``, the same half-width around the maximum. One tree gives no
+interval (NaN): a single crown's spread is unknown. The interval is not yet calibrated
+against the station (a later issue).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from scipy import stats
+
+__all__ = ["Fused", "Fusion", "fuse"]
+
+Fusion = Literal["weighted", "mean", "max"]
+
+
+@dataclass(frozen=True)
+class Fused:
+    """One segment's estimate: ``wind_kmh`` and its interval ``lo_kmh``–``hi_kmh`` (NaN
+    with fewer than two trees), from ``n_trees`` trees."""
+
+    wind_kmh: float
+    lo_kmh: float
+    hi_kmh: float
+    n_trees: int
+
+
+def fuse(wind_kmh: np.ndarray, confidence: np.ndarray, *, method: Fusion = "weighted") -> Fused:
+    """Fuse per-tree estimates (n,) km/h with their confidences (n,) in (0, 1]."""
+    v = np.asarray(wind_kmh, np.float64).reshape(-1)
+    c = np.asarray(confidence, np.float64).reshape(-1)
+    if len(v) != len(c):
+        raise ValueError(f"{len(v)} estimates but {len(c)} confidences")
+    if not len(v):
+        return Fused(np.nan, np.nan, np.nan, 0)
+    if np.any(c <= 0):
+        raise ValueError("confidences must be positive")
+    w = c if method == "weighted" else np.ones_like(c)
+    centre = float(np.sum(w * v) / np.sum(w))
+    value = float(v.max()) if method == "max" else centre
+    if len(v) < 2:
+        return Fused(value, np.nan, np.nan, 1)
+    n_eff = np.sum(w) ** 2 / np.sum(w**2)
+    sd = np.sqrt(np.sum(w * (v - centre) ** 2) / np.sum(w) * n_eff / max(n_eff - 1, 1e-9))
+    half = float(stats.t.ppf(0.975, df=max(n_eff - 1, 1.0)) * sd / np.sqrt(n_eff))
+    return Fused(value, value - half, value + half, len(v))

@@ -1,0 +1,64 @@
+import json
+
+import av
+import numpy as np
+import pytest
+
+from tests.conftest import DATA, fixture_path
+from windcam.detect import DetectConfig, open_detector
+from windcam.detect.boxes import iou_matrix
+from windcam.detect.vegetation import VegetationDetector, foliage_mask
+
+
+@pytest.fixture(scope="module")
+def tree_frames():
+    with av.open(str(fixture_path(DATA / "video" / "tree_window.mp4"))) as c:
+        return [f.to_ndarray(format="bgr24") for f in c.decode(video=0)]
+
+
+def _hand_box():
+    return np.array([json.loads(fixture_path(DATA / "video" / "tree_window_box.json").read_text())["xyxy"]], float)
+
+
+def test_finds_the_real_tree_in_90_percent_of_frames(tree_frames):
+    found = [d for d in open_detector("vegetation").detect(tree_frames)]
+    hits = [len(d) and iou_matrix(d.xyxy, _hand_box()).max() >= 0.5 for d in found]
+    assert np.mean(hits) >= 0.9
+    # one crown, not one per branch: at most two boxes in nine frames of ten
+    assert np.mean([len(d) <= 2 for d in found]) >= 0.9
+
+
+def _scene(rng, crowns, *, ground=True):
+    """Sky gradient, grass below a horizon at row 120, and leafy discs (the crowns)."""
+    h, w = 180, 320
+    img = np.zeros((h, w, 3), np.uint8)
+    img[:] = np.linspace(235, 200, h)[:, None, None].astype(np.uint8) * np.array([1.0, 0.85, 0.75])
+    if ground:
+        img[120:] = (40, 110, 60)
+    yy, xx = np.mgrid[:h, :w]
+    for cx, cy, r in crowns:
+        disc = (xx - cx) ** 2 + (yy - cy) ** 2 < r**2
+        leaves = rng.integers(0, 60, (h, w, 1))
+        img[disc] = (np.array([30, 120, 50]) + leaves)[disc].clip(0, 255)
+    img = (img + rng.normal(0, 1.5, img.shape)).clip(0, 255).astype(np.uint8)
+    return img
+
+
+def test_separate_crowns_give_one_box_each_and_the_ground_none():
+    rng = np.random.default_rng(3)
+    crowns = [(60, 80, 25), (160, 70, 30), (260, 85, 22)]
+    img = _scene(rng, crowns)
+    det = VegetationDetector(DetectConfig()).detect([img])[0]
+    truth = np.array([[x - r, y - r, x + r, y + r] for x, y, r in crowns], float)
+    assert len(det) == 3
+    assert (iou_matrix(det.xyxy, truth).max(axis=1) > 0.7).all()
+    mask, horizon = foliage_mask(img, DetectConfig().vegetation)
+    # the lowest smooth sky pixel: a few rows above the edge, whose texture rings it
+    assert horizon is not None and 108 <= np.median(horizon) <= 120
+    assert mask[130:].mean() < 0.02  # grass is ground, not crown
+
+
+def test_sky_alone_has_no_crowns():
+    rng = np.random.default_rng(4)
+    img = _scene(rng, [], ground=False)
+    assert len(VegetationDetector().detect([img])[0]) == 0

@@ -1,0 +1,54 @@
+import numpy as np
+import pytest
+
+from windcam.estimate.fusion import fuse
+from windcam.estimate.windows import crop_windows
+
+
+def test_weighted_mean_trusts_confident_trees():
+    f = fuse(np.array([10.0, 30.0]), np.array([0.9, 0.1]))
+    assert f.wind_kmh == pytest.approx(12.0) and f.n_trees == 2
+    assert fuse(np.array([10.0, 30.0]), np.array([0.9, 0.1]), method="mean").wind_kmh == pytest.approx(20.0)
+    assert fuse(np.array([10.0, 30.0]), np.array([0.9, 0.1]), method="max").wind_kmh == 30.0
+
+
+def test_interval_covers_the_truth_about_95_percent_for_equal_trees():
+    rng = np.random.default_rng(0)
+    hits = 0
+    for _ in range(2000):
+        v = 20 + rng.normal(0, 3, 5)
+        f = fuse(v, np.ones(5))
+        hits += f.lo_kmh <= 20 <= f.hi_kmh
+    assert 0.93 <= hits / 2000 <= 0.97
+
+
+def test_one_tree_has_no_interval_and_none_has_no_estimate():
+    one = fuse(np.array([12.0]), np.array([0.7]))
+    assert one.wind_kmh == pytest.approx(12.0) and np.isnan(one.lo_kmh) and np.isnan(one.hi_kmh)
+    none = fuse(np.zeros(0), np.zeros(0))
+    assert none.n_trees == 0 and np.isnan(none.wind_kmh)
+    with pytest.raises(ValueError):
+        fuse(np.array([1.0, 2.0]), np.array([0.5]))
+
+
+def test_fixed_camera_window_is_the_padded_median_box():
+    t = np.arange(10) * 0.135
+    boxes = np.array([[100, 50, 200, 250]] * 10, float) + np.random.default_rng(1).normal(0, 1, (10, 4))
+    win = crop_windows(t, boxes, t, frame_wh=(640, 360), margin=0.1)
+    assert (win == win[0]).all()  # held fixed
+    assert win[0].tolist() == pytest.approx([90, 30, 210, 270], abs=2)
+
+
+def test_moving_camera_window_follows_the_drift_not_the_sway():
+    t = np.linspace(0, 2.7, 20)
+    drift = 40 * t  # the vehicle: 40 px/s
+    sway = 3 * np.sin(2 * np.pi * 1.5 * t)  # the crown
+    x1 = 100 + drift + sway
+    boxes = np.stack([x1, np.full(20, 50), x1 + 80, np.full(20, 210)], axis=1)
+    win = crop_windows(t, boxes, t, frame_wh=(640, 360), camera="moving", margin=0.0)
+    centre = (win[:, 0] + win[:, 2]) / 2
+    assert np.abs(centre - (140 + drift)).max() < 4  # the drift is removed ...
+    residual = (x1 + 40) - centre
+    assert np.std(residual) > 1.5  # ... the sway stays inside the crop
+    clipped = crop_windows(t, boxes + [600, 0, 600, 0], t, frame_wh=(640, 360), camera="moving")
+    assert clipped[:, 2].max() <= 640 and (clipped[:, 2] - clipped[:, 0] >= 2).all()
