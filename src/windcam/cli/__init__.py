@@ -49,7 +49,7 @@ def _root(
 
 
 def _register() -> None:
-    from windcam.cli import dataset, detector, inspect, models, sim, track, weather
+    from windcam.cli import dataset, detector, estimate, inspect, models, sim, track, weather
 
     app.add_typer(weather.app, name="weather")
     app.add_typer(dataset.app, name="dataset")
@@ -57,6 +57,7 @@ def _register() -> None:
     app.add_typer(detector.app, name="detector")
     app.command("sim")(sim.sim)
     app.command("track")(track.track)
+    app.command("estimate")(estimate.estimate)
     for command in (models.models, models.train, models.grid, models.evaluate, models.predict, models.export):
         app.command(command.__name__)(command)
 

@@ -1,0 +1,44 @@
+"""Settings of the multi-tree estimate (SPEC §5, seed §4.3.4, Algorithm 4.1)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from windcam.config import StageConfig
+from windcam.detect.config import DetectConfig
+
+__all__ = ["EstimateConfig", "SortConfig"]
+
+
+class SortConfig(StageConfig):
+    """SORT within a segment (Bewley et al. 2016 defaults)."""
+
+    max_age: int = Field(1, ge=0, le=100, description="Frames a track survives unmatched.")
+    min_hits: int = Field(3, ge=0, le=100, description="Matches before a track is reported.")
+    iou_threshold: float = Field(0.3, ge=0, le=1, description="Minimum IoU of a match.")
+
+
+class EstimateConfig(StageConfig):
+    """From a video's segments to one fused wind estimate each."""
+
+    keep_share: float = Field(0.75, gt=0, le=1, description="Keep tracks present in at least this share of a "
+                                                           "segment's sampled frames.")
+    c_min: float = Field(0.4, ge=0, le=1, description="Drop trees whose mean detection confidence is below this.")
+    fusion: Literal["weighted", "mean", "max"] = Field("weighted", description="How trees are fused: "
+                                                       "confidence-weighted mean, mean, or maximum.")
+    camera: Literal["auto", "fixed", "moving"] = Field(
+        "auto", description="fixed: one crop window per tree and segment; moving: a polynomial fit of the box "
+                            "over the segment follows a vehicle's apparent motion; auto: moving when a tree's "
+                            "box centre drifts by more than drift_frac of its width over the segment.")
+    drift_frac: float = Field(0.15, ge=0, le=10, description="camera auto: drift (share of the box width) above "
+                                                             "which a track is treated as seen from a moving camera.")
+    margin: float = Field(0.1, ge=0, le=1, description="Crop padding on each side, share of the box size.")
+    fit_order: int = Field(2, ge=0, le=4, description="Polynomial order of the moving-camera box fit.")
+    detect_every: int = Field(1, ge=1, le=20, description="Detect on every n-th sampled frame and reuse the "
+                                                         "boxes in between (fixed cameras only; 1: every frame).")
+    batch: int = Field(16, ge=1, le=256, description="Trees per motion-model call.")
+    threads: int = Field(2, ge=1, le=256, description="CPU threads of the motion model.")
+    sort: SortConfig = Field(default_factory=SortConfig)
+    detect: DetectConfig = Field(default_factory=DetectConfig)

@@ -1,0 +1,125 @@
+"""``windcam estimate``: wind per segment from every tree in view (Algorithm 4.1).
+
+Per disjoint segment (the motion model's ClipSpec: 2.7 s, 20 sampled frames): detect
+crowns on the sampled frames, track them with SORT, keep tracks seen in ``keep_share`` of
+the frames, cut each kept crown's window (fixed, or following a moving camera), build the
+motion model's input exactly as in training (luma crop, resize, flow channel, z-score),
+estimate per tree, drop trees below ``c_min`` and fuse the rest.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from windcam.clips.spec import ClipSpec
+from windcam.detect.detections import Detections
+from windcam.errors import CheckpointError
+from windcam.estimate.config import EstimateConfig
+from windcam.estimate.fusion import Fused, fuse
+from windcam.estimate.segments import Segment, TreeTrack, track_segment
+from windcam.estimate.windows import crop_windows
+from windcam.features.transform import preprocess
+from windcam.train.data import Norm, input_tensor
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["SegmentEstimate", "TreeEstimate", "detect_segment", "estimate_segment", "tree_input"]
+
+
+@dataclass(frozen=True)
+class TreeEstimate:
+    """One tree in one segment: its track, crop window (median, px), mean detection
+    confidence, estimate (km/h), whether it entered the fusion, and the camera model used."""
+
+    track_id: int
+    window_xyxy: tuple[int, int, int, int]
+    confidence: float
+    wind_kmh: float
+    used: bool
+    camera: str
+    frames_seen: int
+
+
+@dataclass(frozen=True)
+class SegmentEstimate:
+    """One segment's result; ``reason`` says why there is no estimate (empty when there is one)."""
+
+    index: int
+    start_s: float
+    end_s: float
+    fused: Fused
+    trees: list[TreeEstimate] = field(default_factory=list)
+    reason: str = ""
+    windows: dict[int, np.ndarray] = field(default_factory=dict)  # track id → (n, 4) per sampled frame
+    detections: list[Detections] = field(default_factory=list)
+
+
+def detect_segment(detector: Any, seg: Segment, every: int = 1) -> list[Detections]:
+    """Detections on each sampled frame (on every ``every``-th one, reused in between)."""
+    if every <= 1:
+        return detector.detect(seg.bgr)
+    found = detector.detect(seg.bgr[::every])
+    return [found[k // every] for k in range(len(seg.bgr))]
+
+
+def _camera(track: TreeTrack, cfg: EstimateConfig) -> str:
+    if cfg.camera != "auto":
+        return cfg.camera
+    centre = (track.xyxy[:, :2] + track.xyxy[:, 2:]) / 2
+    width = float(np.median(track.xyxy[:, 2] - track.xyxy[:, 0]))
+    drift = float(np.linalg.norm(centre[-1] - centre[0]))
+    return "moving" if drift > cfg.drift_frac * max(width, 1.0) else "fixed"
+
+
+def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, camera: str, margin: float,
+               order: int) -> tuple[np.ndarray, np.ndarray]:
+    """The motion model's input for one tree (C, S, S) float32 and its windows (n, 4)."""
+    windows = crop_windows(seg.instants_s[track.frames], track.xyxy, seg.instants_s, frame_wh=seg.frame_wh,
+                           camera=camera, margin=margin, order=order)  # type: ignore[arg-type]
+    frames = np.stack([preprocess(g, tuple(w), spec.out_size) for g, w in zip(seg.grey, windows, strict=True)])
+    return input_tensor(frames, norm), windows
+
+
+def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: ClipSpec, norm: Norm,
+                     cfg: EstimateConfig) -> SegmentEstimate:
+    """Fuse the trees of one segment (detections given, one per sampled frame)."""
+    n = len(seg.grey)
+    end = seg.start_s + spec.clip_s
+    empty = Fused(np.nan, np.nan, np.nan, 0)
+    if not any(len(d) for d in dets):
+        return SegmentEstimate(seg.index, seg.start_s, end, empty, reason="no tree detected", detections=dets)
+    tracks = [t for t in track_segment(dets, cfg.sort) if len(t.frames) >= cfg.keep_share * n]
+    if not tracks:
+        return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
+                               reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment")
+    inputs, windows, cams = [], {}, []
+    for t in tracks:
+        cam = _camera(t, cfg)
+        x, w = tree_input(seg, t, spec=spec, norm=norm, camera=cam, margin=cfg.margin, order=cfg.fit_order)
+        inputs.append(x)
+        windows[t.track_id] = w
+        cams.append(cam)
+    winds = np.concatenate([np.asarray(model(np.stack(inputs[i:i + cfg.batch]))).reshape(-1)
+                            for i in range(0, len(inputs), cfg.batch)])
+    conf = np.array([t.mean_confidence for t in tracks])
+    used = conf >= cfg.c_min
+    trees = [TreeEstimate(t.track_id, tuple(int(v) for v in np.median(windows[t.track_id], axis=0)),
+                          round(float(c), 4), round(float(v), 3), bool(u), cam, len(t.frames))
+             for t, c, v, u, cam in zip(tracks, conf, winds, used, cams, strict=True)]
+    if not used.any():
+        return SegmentEstimate(seg.index, seg.start_s, end, empty, trees, windows=windows, detections=dets,
+                               reason=f"every tree below c_min {cfg.c_min}")
+    fused = fuse(winds[used], conf[used], method=cfg.fusion)
+    return SegmentEstimate(seg.index, seg.start_s, end, fused, trees, windows=windows, detections=dets)
+
+
+def check_motion_model(header: dict[str, Any], path: str | Path) -> None:
+    """The estimate needs a regression model (km/h) on luma clips."""
+    if header.get("task") != "regression":
+        raise CheckpointError(f"{path}: estimate needs a regression model (km/h), this one is "
+                              f"{header.get('task')!r}; train motion-cnn with task: regression")

@@ -1,0 +1,93 @@
+"""A video as disjoint segments of sampled frames, and the crowns tracked through each.
+
+Sampling belongs to :class:`~windcam.clips.ClipSpec` (the motion model's own: 2.7 s, 20
+frames); segments are its clips with the stride set to the clip length, so they do not
+overlap. Each sampled frame is kept in colour (for the detector) and as the decoder's luma
+plane (for the motion model, exactly as in training).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import av
+import numpy as np
+
+from windcam.clips.spec import ClipSpec
+from windcam.clips.windows import ClipAssembler
+from windcam.detect.detections import Detections
+from windcam.estimate.config import SortConfig
+from windcam.track.sort import Sort
+from windcam.video.reader import iter_frames, luma
+
+__all__ = ["Segment", "TreeTrack", "iter_segments", "segment_spec", "track_segment"]
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One segment: its place on the stream clock and its sampled frames."""
+
+    index: int
+    start_s: float
+    instants_s: np.ndarray
+    bgr: list[np.ndarray]
+    grey: list[np.ndarray]
+
+    @property
+    def frame_wh(self) -> tuple[int, int]:
+        h, w = self.grey[0].shape
+        return w, h
+
+
+@dataclass(frozen=True)
+class TreeTrack:
+    """One crown tracked through a segment: the sampled frames it was reported on (k,),
+    its boxes there (k, 4) and the confidences of the detections it was matched to (k,)."""
+
+    track_id: int
+    frames: np.ndarray
+    xyxy: np.ndarray
+    confidence: np.ndarray
+
+    @property
+    def mean_confidence(self) -> float:
+        return float(self.confidence.mean())
+
+
+def segment_spec(spec: ClipSpec) -> ClipSpec:
+    """The model's clip spec with disjoint windows (stride = clip length)."""
+    return spec.model_copy(update={"stride_s": spec.clip_s})
+
+
+def iter_segments(video: str | Path, spec: ClipSpec, *, threads: int = 0) -> Iterator[Segment]:
+    """Every complete segment of ``video`` (``spec`` as from :func:`segment_spec`), in order."""
+    asm = ClipAssembler(spec)
+
+    def getter(frame: av.VideoFrame):
+        return lambda: (frame.to_ndarray(format="bgr24"), luma(frame))
+
+    def emit(windows) -> Iterator[Segment]:
+        for w in windows:
+            yield Segment(w.index, w.start_s, w.instants_s, [im[0] for im in w.images], [im[1] for im in w.images])
+
+    for pts, frame in iter_frames(video, threads=threads, prefetch=8):
+        yield from emit(asm.push(pts, getter(frame)))
+    yield from emit(asm.finish())
+
+
+def track_segment(dets: list[Detections], cfg: SortConfig | None = None) -> list[TreeTrack]:
+    """SORT over a segment's sampled frames (a fresh tracker per segment); every track it
+    reports, with the frames it was reported on."""
+    cfg = cfg or SortConfig()
+    tracker = Sort(max_age=cfg.max_age, min_hits=cfg.min_hits, iou_threshold=cfg.iou_threshold)
+    seen: dict[int, tuple[list[int], list[np.ndarray], list[float]]] = {}
+    for k, d in enumerate(dets):
+        out = tracker.update(d)
+        for box, conf, tid in zip(out.xyxy, out.confidence, out.track_id, strict=True):
+            frames, boxes, confs = seen.setdefault(int(tid), ([], [], []))
+            frames.append(k)
+            boxes.append(box)
+            confs.append(float(conf))
+    return [TreeTrack(tid, np.array(f), np.array(b, np.float64), np.array(c)) for tid, (f, b, c) in seen.items()]

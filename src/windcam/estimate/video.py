@@ -1,0 +1,150 @@
+"""The estimate's edges: a video in; ``segments.csv``, ``trees.csv``, ``segments.json`` and
+``annotated.mp4`` out.
+
+``annotated.mp4`` shows the sampled frames (20 per 2.7 s segment, 7.4 frames/s): each
+kept crown's crop window in green with its track id, confidence and km/h (grey when below
+``c_min``), and the fused value in a banner (seed Fig. 4.7).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+
+from windcam._io import write_json_atomic, write_text_atomic
+from windcam.clips.spec import ClipSpec
+from windcam.detect import open_detector
+from windcam.detect.draw import GREEN_BGR
+from windcam.errors import VideoError
+from windcam.estimate.config import EstimateConfig
+from windcam.estimate.run import SegmentEstimate, check_motion_model, detect_segment, estimate_segment
+from windcam.estimate.segments import Segment, iter_segments, segment_spec
+from windcam.progress import Progress, ProgressUpdate
+from windcam.timeutil import iso_utc_array
+from windcam.train.data import Norm
+from windcam.video.reader import probe
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["EstimateResult", "estimate_video"]
+
+
+@dataclass(frozen=True)
+class EstimateResult:
+    out: Path
+    segments: pd.DataFrame
+    trees: pd.DataFrame
+
+
+def _draw(seg: Segment, est: SegmentEstimate, k: int) -> np.ndarray:
+    img = seg.bgr[k].copy()
+    h, w = img.shape[:2]
+    thick = max(1, round(h / 360))
+    scale = max(0.4, h / 1080 * 0.8)
+    for tree in est.trees:
+        x1, y1, x2, y2 = (int(v) for v in est.windows[tree.track_id][k])
+        colour = GREEN_BGR if tree.used else (160, 160, 160)
+        cv2.rectangle(img, (x1, y1), (x2, y2), colour, thick)
+        label = f"#{tree.track_id} {tree.confidence:.2f} {tree.wind_kmh:.1f} km/h"
+        cv2.putText(img, label, (x1 + 2, max(y1 - 4, 12)), cv2.FONT_HERSHEY_SIMPLEX, scale, colour, thick,
+                    cv2.LINE_AA)
+    f = est.fused
+    text = (f"{f.wind_kmh:.1f} km/h" + (f"  ({f.lo_kmh:.1f} - {f.hi_kmh:.1f})" if np.isfinite(f.lo_kmh) else "")
+            + f"  {f.n_trees} trees") if f.n_trees else f"no estimate: {est.reason}"
+    bar = int(28 * max(scale / 0.4, 1))
+    cv2.rectangle(img, (0, 0), (w, bar), (0, 0, 0), -1)
+    cv2.putText(img, text, (8, int(bar * 0.72)), cv2.FONT_HERSHEY_SIMPLEX, scale * 1.2, (255, 255, 255), thick,
+                cv2.LINE_AA)
+    return img
+
+
+def _rows(est: SegmentEstimate, start) -> tuple[dict, list[dict]]:
+    t0 = iso_utc_array(start + pd.to_timedelta([est.start_s], unit="s"))[0] if start is not None else ""
+    t1 = iso_utc_array(start + pd.to_timedelta([est.end_s], unit="s"))[0] if start is not None else ""
+    f = est.fused
+    seg = {"segment": est.index, "t_start_utc": t0, "t_end_utc": t1, "t_start_s": round(est.start_s, 4),
+           "wind_kmh": round(f.wind_kmh, 3), "lo_kmh": round(f.lo_kmh, 3), "hi_kmh": round(f.hi_kmh, 3),
+           "n_trees": f.n_trees, "reason": est.reason}
+    trees = [{"segment": est.index, "t_start_utc": t0, "track_id": t.track_id, "x1": t.window_xyxy[0],
+              "y1": t.window_xyxy[1], "x2": t.window_xyxy[2], "y2": t.window_xyxy[3], "confidence": t.confidence,
+              "wind_kmh": t.wind_kmh, "used": t.used, "camera": t.camera, "frames_seen": t.frames_seen}
+             for t in est.trees]
+    return seg, trees
+
+
+def _finite(obj: object) -> object:
+    """NaN → None, so the JSON is standard (no estimate → null)."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, detector: str | Path = "default",
+                   detector_backend: str = "auto", backend: str = "onnx", cfg: EstimateConfig | None = None,
+                   start_utc: str | None = None, annotate: bool = True,
+                   progress: Progress | None = None) -> EstimateResult:
+    """Estimate the wind of every segment of ``video``; write the outputs into ``out``."""
+    from windcam.models.backend import open_backend
+    from windcam.predict.video import _start
+    from windcam.video.writer import VideoWriter
+
+    cfg = cfg or EstimateConfig()
+    video, out = Path(video), Path(out)
+    info = probe(video)
+    net = open_backend(model, backend=backend, threads=cfg.threads)
+    check_motion_model(net.header, model)
+    spec = segment_spec(ClipSpec(**net.header["clip"]))
+    norm = Norm.from_dict(net.header["norm"])
+    det = open_detector(detector, backend=detector_backend, cfg=cfg.detect)  # type: ignore[arg-type]
+    start = _start(video, start_utc)
+    total = spec.count(info.duration_s) if math.isfinite(info.duration_s) else None
+    if total == 0:
+        raise VideoError(f"{video} lasts {info.duration_s:.2f} s, shorter than one {spec.clip_s} s segment")
+    out.mkdir(parents=True, exist_ok=True)
+    writer = None
+    if annotate:
+        w, h = info.width - info.width % 2, info.height - info.height % 2
+        writer = VideoWriter(out / "annotated.mp4", width=w, height=h, fps=spec.n_frames / spec.clip_s)
+    seg_rows, tree_rows = [], []
+    try:
+        for seg in iter_segments(video, spec):
+            dets = detect_segment(det, seg, cfg.detect_every)
+            est = estimate_segment(seg, dets, net, spec=spec, norm=norm, cfg=cfg)
+            row, trees = _rows(est, start)
+            seg_rows.append(row)
+            tree_rows.extend(trees)
+            if writer is not None:
+                for k in range(len(seg.bgr)):
+                    writer.write(np.ascontiguousarray(_draw(seg, est, k)[: writer.height, : writer.width, ::-1]))
+            if progress is not None:
+                progress(ProgressUpdate("overall", len(seg_rows), total))
+    except BaseException:
+        if writer is not None:
+            writer.abort()
+        raise
+    if writer is not None:
+        writer.close()
+    if not seg_rows:
+        raise VideoError(f"{video} holds no complete {spec.clip_s} s segment")
+    segments = pd.DataFrame(seg_rows)
+    trees = pd.DataFrame(tree_rows, columns=["segment", "t_start_utc", "track_id", "x1", "y1", "x2", "y2",
+                                             "confidence", "wind_kmh", "used", "camera", "frames_seen"])
+    write_text_atomic(out / "segments.csv", segments.drop(columns=["segment", "t_start_s"])[
+        ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]].to_csv(
+        index=False, lineterminator="\n"))
+    write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
+    write_json_atomic(out / "segments.json", _finite({
+        "video": str(video), "model": str(model), "detector": str(detector), "fusion": cfg.fusion,
+        "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
+        "segments": [{**r, "trees": [t for t in tree_rows if t["segment"] == r["segment"]]} for r in seg_rows]}))
+    return EstimateResult(out, segments, trees)

@@ -1,0 +1,79 @@
+"""The estimate end to end on a small simulated multi-tree video, with a tiny motion model
+and the training-free detector (the shipped models are tested elsewhere)."""
+
+import json
+
+import av
+import numpy as np
+import pandas as pd
+import pytest
+
+from windcam.estimate.config import EstimateConfig
+from windcam.estimate.video import estimate_video
+
+
+@pytest.fixture(scope="module")
+def tiny_motion_model(tmp_path_factory, tiny_flow_dataset):
+    from windcam.train import TrainConfig, train
+
+    out = tmp_path_factory.mktemp("motion") / "run"
+    train(TrainConfig(dataset=str(tiny_flow_dataset), model="motion-cnn", task="regression", max_epochs=1,
+                      batch_size=8, threads=1), out)
+    return out / "best.safetensors"
+
+
+@pytest.fixture(scope="module")
+def phase2_video(tmp_path_factory):
+    from windcam.sim.config import SimConfig
+    from windcam.sim.run import run_sim
+
+    cfg = SimConfig(preset="phase2", days=1, minutes=0.1, fps=15, width=480, height=270, seed=21,
+                    vehicle_speed_mps=0.0, start_date="2024-06-01", end_date="2024-06-02")
+    return run_sim(cfg, tmp_path_factory.mktemp("p2") / "sim").videos[0]
+
+
+def test_estimate_writes_every_output(tiny_motion_model, phase2_video, tmp_path):
+    result = estimate_video(phase2_video, tmp_path / "e", model=tiny_motion_model, detector="vegetation",
+                            backend="torch", cfg=EstimateConfig(c_min=0.0))
+    seg = pd.read_csv(tmp_path / "e" / "segments.csv")
+    assert list(seg.columns) == ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]
+    assert len(seg) == 2  # 6 s holds two disjoint 2.7 s segments
+    start = pd.Timestamp(seg["t_start_utc"][0])
+    assert (pd.Timestamp(seg["t_end_utc"][0]) - start).total_seconds() == pytest.approx(2.7, abs=1e-3)
+    assert (seg["n_trees"] >= 1).all() and np.isfinite(seg["wind_kmh"]).all()
+    trees = pd.read_csv(tmp_path / "e" / "trees.csv")
+    assert set(trees["segment"]) == {0, 1} and (trees["frames_seen"] >= 15).all()
+    assert (trees.groupby("segment").size().to_numpy() == seg["n_trees"].to_numpy()).all()
+    meta = json.loads((tmp_path / "e" / "segments.json").read_text())
+    assert len(meta["segments"]) == 2 and meta["segments"][0]["trees"]
+    with av.open(str(tmp_path / "e" / "annotated.mp4")) as c:
+        assert sum(1 for _ in c.decode(video=0)) == 40  # the 20 sampled frames of each segment
+    assert len(result.segments) == 2
+
+
+def test_segments_without_trees_say_why(tiny_motion_model, tmp_path):
+    from windcam.video.writer import VideoWriter
+
+    path = tmp_path / "20240601T120000Z_sky.mp4"
+    with VideoWriter(path, width=160, height=96, fps=10) as w:
+        for _ in range(30):
+            w.write(np.full((96, 160, 3), (150, 180, 230), np.uint8))
+    estimate_video(path, tmp_path / "e", model=tiny_motion_model, detector="vegetation", backend="torch")
+    seg = pd.read_csv(tmp_path / "e" / "segments.csv")
+    assert seg["reason"].tolist() == ["no tree detected"] and np.isnan(seg["wind_kmh"][0])
+
+
+def test_too_short_or_corrupt_video_is_one_clear_error(tiny_motion_model, tmp_path):
+    from windcam.errors import VideoError
+    from windcam.video.writer import VideoWriter
+
+    short = tmp_path / "20240601T120000Z_short.mp4"
+    with VideoWriter(short, width=64, height=64, fps=10) as w:
+        for _ in range(12):
+            w.write(np.zeros((64, 64, 3), np.uint8))
+    with pytest.raises(VideoError, match=r"shorter than one 2\.7 s segment"):
+        estimate_video(short, tmp_path / "s", model=tiny_motion_model, detector="vegetation", backend="torch")
+    bad = tmp_path / "20240601T120000Z_bad.mp4"
+    bad.write_bytes(b"\x00\x00\x00\x18ftypmp42" + bytes(200))
+    with pytest.raises(VideoError):
+        estimate_video(bad, tmp_path / "b", model=tiny_motion_model, detector="vegetation", backend="torch")
