@@ -17,7 +17,7 @@ class VegetationConfig(StageConfig):
     work_width: int = Field(320, ge=64, le=1920, description="Frames are analysed at this width, px.")
     exg_min: float = Field(0.04, ge=-1, le=1, description="Excess green (2g − r − b of chromaticities) above "
                                                           "which a pixel is foliage.")
-    texture_min: float = Field(6.0, ge=0, description="Mean |Laplacian| (grey levels, after a 1.5 px blur) that "
+    texture_min: float = Field(6.0, ge=0, description="Mean |Laplacian| (grey levels, after a 1 px blur) that "
                                                             "separates textured foliage from smooth sky.")
     sky_colour_dist: float = Field(18.0, ge=0, description="Above the horizon, a pixel this far (CIELAB) from "
                                                            "its row's sky colour is foliage (pale or sunlit "

@@ -41,8 +41,8 @@ def foliage_mask(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, 
     f = frame.astype(np.float32)
     b, g, r = f[..., 0], f[..., 1], f[..., 2]
     exg = (2 * g - r - b) / (r + g + b + 1.0)
-    grey = cv2.GaussianBlur(cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY).astype(np.float32), (0, 0), 1.5)
-    texture = cv2.blur(np.abs(cv2.Laplacian(grey, cv2.CV_32F, ksize=3)), (7, 7))  # sensor noise blurred away
+    grey = cv2.GaussianBlur(cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY).astype(np.float32), (0, 0), 1.0)
+    texture = cv2.blur(np.abs(cv2.Laplacian(grey, cv2.CV_32F, ksize=3)), (5, 5))  # sensor noise blurred away
     lab = cv2.cvtColor(cv2.GaussianBlur(frame, (0, 0), 2.0), cv2.COLOR_BGR2LAB).astype(np.float32)
     sky = _sky(~(exg > cfg.exg_min) & (texture < cfg.texture_min))
     green = (exg > cfg.exg_min) & (grey > 12)

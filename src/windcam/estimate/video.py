@@ -28,6 +28,7 @@ from windcam.estimate.segments import Segment, iter_segments, segment_spec
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc_array
 from windcam.train.data import Norm
+from windcam.video.names import start_or_none
 from windcam.video.reader import probe
 
 logger = logging.getLogger(__name__)
@@ -95,7 +96,6 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
                    progress: Progress | None = None) -> EstimateResult:
     """Estimate the wind of every segment of ``video``; write the outputs into ``out``."""
     from windcam.models.backend import open_backend
-    from windcam.predict.video import _start
     from windcam.video.writer import VideoWriter
 
     cfg = cfg or EstimateConfig()
@@ -106,7 +106,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
     spec = segment_spec(ClipSpec(**net.header["clip"]))
     norm = Norm.from_dict(net.header["norm"])
     det = open_detector(detector, backend=detector_backend, cfg=cfg.detect)  # type: ignore[arg-type]
-    start = _start(video, start_utc)
+    start = start_or_none(video, start_utc)
     total = spec.count(info.duration_s) if math.isfinite(info.duration_s) else None
     if total == 0:
         raise VideoError(f"{video} lasts {info.duration_s:.2f} s, shorter than one {spec.clip_s} s segment")

@@ -28,6 +28,7 @@ from windcam.models.backend import open_backend
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc_array
 from windcam.train.data import Norm, input_tensor
+from windcam.video.names import start_or_none
 from windcam.video.reader import probe
 
 logger = logging.getLogger(__name__)
@@ -76,7 +77,7 @@ def predict_video(checkpoint: str | Path, video: str | Path, out: str | Path, *,
     spec = ClipSpec(**h["clip"])
     norm = Norm.from_dict(h["norm"])
     box = _box(h, video, crop)
-    start = _start(video, start_utc)
+    start = start_or_none(video, start_utc)
     rows, inputs, raw = [], [], []
     duration = probe(video).duration_s
     total = spec.count(duration) if math.isfinite(duration) else None
@@ -109,19 +110,6 @@ def predict_video(checkpoint: str | Path, video: str | Path, out: str | Path, *,
     if metrics is not None:
         write_json_atomic(out / "metrics.json", metrics)
     return PredictResult(out, table, metrics)
-
-
-def _start(video: Path, start_utc: str | None) -> pd.Timestamp | None:
-    from windcam.video.names import start_time_for
-
-    if start_utc is not None:
-        ts = pd.Timestamp(start_utc)
-        return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
-    try:
-        return start_time_for(video)
-    except VideoError:
-        logger.info("%s: no start time in its name or a sidecar; t_mid_utc left empty (start_utc)", video)
-        return None
 
 
 def _with_station(table: pd.DataFrame, h: dict[str, Any], station: list[str], start: pd.Timestamp | None,

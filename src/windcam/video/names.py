@@ -12,7 +12,7 @@ import pandas as pd
 
 from windcam.errors import VideoError
 
-__all__ = ["PATTERNS", "explicit_key_for", "parse_start_utc", "start_time_for", "unmatched_keys"]
+__all__ = ["PATTERNS", "explicit_key_for", "parse_start_utc", "start_or_none", "start_time_for", "unmatched_keys"]
 
 #: Built-in file-name patterns (the time is UTC), tried in order.
 PATTERNS: tuple[tuple[str, str, str], ...] = (
@@ -101,3 +101,19 @@ def start_time_for(path: str | Path, *, explicit: Mapping[str, str] | None = Non
             raise VideoError(f"{sidecar}: expected {{\"start_utc\": \"<ISO-8601>\"}} ({exc})") from None
         return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
     return parse_start_utc(path.name, pattern=pattern)
+
+
+def start_or_none(path: str | Path, start_utc: str | None = None) -> pd.Timestamp | None:
+    """A video's UTC start: ``start_utc`` if given, else as :func:`start_time_for` finds it;
+    ``None`` (logged) when nothing tells, so per-clip times can stay relative."""
+    import logging
+
+    if start_utc is not None:
+        ts = pd.Timestamp(start_utc)
+        return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+    try:
+        return start_time_for(path)
+    except VideoError:
+        logging.getLogger(__name__).info("%s: no start time in its name or a sidecar; UTC times left empty "
+                                         "(start_utc)", path)
+        return None
