@@ -25,6 +25,10 @@ def estimate(
     camera: Annotated[Optional[str], typer.Option("--camera", help="auto | fixed | moving.")] = None,
     start_utc: Annotated[Optional[str], typer.Option("--start-utc", help="Start of the (single) video, "
                                                                           "ISO-8601 UTC.")] = None,
+    station: Annotated[Optional[list[Path]], typer.Option("--station", help="Station file(s): labels, "
+                                                                           "metrics, scatter.")] = None,
+    lst_offset: Annotated[Optional[float], typer.Option("--lst-offset", help="LST offset of the station "
+                                                                             "files, h.")] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="EstimateConfig YAML.")] = None,
     no_video: Annotated[bool, typer.Option("--no-video", help="Skip annotated.mp4.")] = False,
 ) -> None:
@@ -45,7 +49,8 @@ def estimate(
         with progress_display(video.name, transient=True) as progress:
             result = estimate_video(video, target, model=model, detector=detector, detector_backend=detector_backend,
                                     backend=backend, cfg=cfg, start_utc=start_utc, annotate=not no_video,
-                                    progress=progress)
+                                    station=[str(p) for p in station] if station else None,
+                                    lst_offset_h=lst_offset, progress=progress)
         s = result.segments
         ok = s["n_trees"] > 0
         console.print(f"{video.name}: {len(s)} segments, {int(ok.sum())} with an estimate"

@@ -92,8 +92,8 @@ def _finite(obj: object) -> object:
 
 def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, detector: str | Path = "default",
                    detector_backend: str = "auto", backend: str = "onnx", cfg: EstimateConfig | None = None,
-                   start_utc: str | None = None, annotate: bool = True,
-                   progress: Progress | None = None) -> EstimateResult:
+                   start_utc: str | None = None, annotate: bool = True, station: list[str] | None = None,
+                   lst_offset_h: float | None = None, progress: Progress | None = None) -> EstimateResult:
     """Estimate the wind of every segment of ``video``; write the outputs into ``out``."""
     from windcam.models.backend import open_backend
     from windcam.video.writer import VideoWriter
@@ -139,12 +139,56 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
     segments = pd.DataFrame(seg_rows)
     trees = pd.DataFrame(tree_rows, columns=["segment", "t_start_utc", "track_id", "x1", "y1", "x2", "y2",
                                              "confidence", "wind_kmh", "used", "camera", "frames_seen"])
-    write_text_atomic(out / "segments.csv", segments.drop(columns=["segment", "t_start_s"])[
-        ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]].to_csv(
-        index=False, lineterminator="\n"))
+    metrics = None
+    columns = ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]
+    if station:
+        segments, metrics = _with_station(segments, station, start, spec.clip_s, lst_offset_h)
+        columns.append("station_wind_kmh")
+    write_text_atomic(out / "segments.csv", segments[columns].to_csv(index=False, lineterminator="\n"))
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
+    meta = {"video": str(video), "model": str(model), "detector": str(detector), "fusion": cfg.fusion,
+            "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames}
     write_json_atomic(out / "segments.json", _finite({
-        "video": str(video), "model": str(model), "detector": str(detector), "fusion": cfg.fusion,
-        "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
-        "segments": [{**r, "trees": [t for t in tree_rows if t["segment"] == r["segment"]]} for r in seg_rows]}))
+        **meta, "metrics": metrics,
+        "segments": [{**r, "trees": [t for t in tree_rows if t["segment"] == r["segment"]]}
+                     for r in segments.to_dict("records")]}))
+    _report(out, meta, segments, trees, metrics)
     return EstimateResult(out, segments, trees)
+
+
+def _with_station(segments: pd.DataFrame, station: list[str], start: pd.Timestamp | None, clip_s: float,
+                  lst_offset_h: float | None) -> tuple[pd.DataFrame, dict]:
+    """Station labels at each segment's middle, and the regression metrics of the fused
+    estimates against them (bootstrap over days, or blocks of segments)."""
+    from windcam.clips.labels import BINS_KMH
+    from windcam.evaluate.metrics import block_groups, regression_report
+    from windcam.weather.readers import read_station_files
+
+    if start is None:
+        raise VideoError("labels from a station need the video's start time (start_utc)", settings=("start_utc",))
+    series = read_station_files(station, lst_offset_h=lst_offset_h)
+    mid = start + pd.to_timedelta(segments["t_start_s"].to_numpy() + clip_s / 2, unit="s")
+    label = series.at(mid.tz_localize(None).to_numpy().astype("datetime64[ns]"))
+    segments = segments.assign(station_wind_kmh=np.round(label, 3))
+    ok = np.isfinite(label) & np.isfinite(segments["wind_kmh"].to_numpy())
+    if not ok.any():
+        raise VideoError("the station series does not cover any segment with an estimate")
+    groups, how = block_groups(mid.strftime("%Y-%m-%d").to_numpy()[ok])
+    report = regression_report(label[ok], segments["wind_kmh"].to_numpy()[ok], groups,
+                               train_mean_kmh=float(np.mean(label[ok])), bins_kmh=BINS_KMH, n_boot=1000)
+    return segments, {"segments": int(ok.sum()), "resampling": how, "regression": report,
+                      "baseline_note": "baseline = the station's own mean over these segments"}
+
+
+def _report(out: Path, meta: dict, segments: pd.DataFrame, trees: pd.DataFrame, metrics: dict | None) -> None:
+    from windcam.estimate.report import plot_series, render_estimate_report
+    from windcam.evaluate.plots import plot_scatter
+
+    figures = [plot_series(segments.assign(clip_s=meta["clip_s"]), trees, out / "series.png",
+                           title=f"{Path(meta['video']).name}: fused wind per segment")]
+    if metrics is not None:
+        ok = np.isfinite(segments["station_wind_kmh"]) & np.isfinite(segments["wind_kmh"])
+        figures.append(plot_scatter(segments.loc[ok, "station_wind_kmh"].to_numpy(),
+                                    segments.loc[ok, "wind_kmh"].to_numpy(), out / "scatter.png",
+                                    title="fused estimate vs station"))
+    write_text_atomic(out / "report.html", render_estimate_report(meta, segments, figures, metrics))

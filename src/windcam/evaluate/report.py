@@ -8,9 +8,9 @@ import math
 from pathlib import Path
 from typing import Any
 
-__all__ = ["render_report"]
+__all__ = ["CSS", "embed_png", "interval_table", "render_report"]
 
-_CSS = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}
+CSS = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}
 th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}img{max-width:100%}
 .note{color:#555;font-size:0.9em}"""
@@ -22,7 +22,7 @@ def _fmt(v: Any) -> str:
     return html.escape(str(v))
 
 
-def _interval_rows(metrics: dict[str, Any]) -> str:
+def interval_table(metrics: dict[str, Any]) -> str:
     rows = []
     for name, v in metrics.items():
         if isinstance(v, dict) and "value" in v:
@@ -39,7 +39,7 @@ def _per_class(metrics: dict[str, Any], names: list[str]) -> str:
             + rows + "</table>")
 
 
-def _img(path: Path) -> str:
+def embed_png(path: Path) -> str:
     data = base64.b64encode(path.read_bytes()).decode()
     return f'<p><img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}"></p>'
 
@@ -52,12 +52,12 @@ def render_report(result: dict[str, Any], figures: list[Path], names: list[str])
             f"<code>{html.escape(result['dataset'])}</code>, split <b>{html.escape(result['split'])}</b>: "
             f"{m['n']} clips; intervals: bootstrap over {html.escape(result['resampling'])}, "
             f"{result['n_boot']} resamples.</p>")
-    body = _interval_rows(m)
+    body = interval_table(m)
     if result["task"] == "classification":
         body += "<h2>Per class</h2>" + _per_class(m, names)
     note = ('<p class="note">Baselines: classification — a guess drawn with the training split\'s class '
             "frequencies (its accuracy computed from them); regression — always the training mean. "
             "'minus baseline' rows are paired: the same resampled days for model and baseline.</p>")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>windcam evaluation</title>"
-            f"<style>{_CSS}</style></head><body>{head}{body}{note}"
-            + "".join(_img(f) for f in figures) + "</body></html>\n")
+            f"<style>{CSS}</style></head><body>{head}{body}{note}"
+            + "".join(embed_png(f) for f in figures) + "</body></html>\n")
