@@ -33,8 +33,9 @@ def sha(path) -> str:
 
 def test_layout_and_names(run):
     result, out = run
-    names = sorted(p.name for p in (out / "a" / "videos").iterdir())
+    names = sorted(p.name for p in (out / "a" / "videos").glob("*.mp4"))
     assert len(names) == 3 and all(n.endswith("Z.mp4") and n[8] == "T" and len(n) == 20 for n in names)
+    assert not any((out / "a" / "videos").glob("*.json"))  # no crop sidecars unless asked
     assert sorted(p.stem for p in (out / "a" / "truth").iterdir()) == [n[:-4] + ".csv" for n in names]
     with av.open(str(result.videos[0])) as c:
         s = c.streams.video[0]
@@ -46,6 +47,35 @@ def test_layout_and_names(run):
     days = [pd.Timestamp(s["date"]) for s in scene["sessions"]]
     assert all((b - a).days >= 2 for a, b in zip(days, days[1:], strict=False))  # non-consecutive
     assert (out / "preview.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_crop_sidecars_hold_the_crowns_padded_box(tmp_path):
+    from windcam.dataset import DatasetConfig, build_dataset
+
+    cfg = SimConfig(preset="phase1", days=2, minutes=0.06, seed=3, width=192, height=108, crop_sidecar=True)
+    result = run_sim(cfg, tmp_path / "s")
+    for video, truth_path in zip(result.videos, result.truth, strict=True):
+        side = json.loads(video.with_suffix(".json").read_text())
+        assert side["start_utc"].replace("-", "").replace(":", "")[:15] == video.stem[:15]
+        x1, y1, x2, y2 = side["crop_xyxy"]
+        box = read_truth(truth_path)[["x1", "y1", "x2", "y2"]].median()
+        assert 0 <= x1 < box["x1"] and box["x2"] < x2 <= 192 and 0 <= y1 <= box["y1"] and box["y2"] <= y2 <= 108
+    # the dataset build takes each video's own crop from its sidecar: other pixels, same clips
+    from windcam.dataset import data_file_digests
+
+    def build(out):
+        build_dataset(DatasetConfig(videos=[str(v) for v in result.videos],
+                                    station=[str(s) for s in result.station_files], clip={"out_size": 32},
+                                    blur_threshold=0), out)
+        return pd.read_csv(out / "clips_metadata.csv"), data_file_digests(out)
+
+    meta_crop, digest_crop = build(tmp_path / "ds_crop")
+    for video in result.videos:
+        video.with_suffix(".json").unlink()
+    meta_full, digest_full = build(tmp_path / "ds_full")
+    assert len(meta_crop) == len(meta_full) > 0
+    assert digest_crop != digest_full
+
 
 
 def test_truth_columns(run):
@@ -211,12 +241,12 @@ def test_output_folder_same_run_redone_other_run_refused_unless_overwrite(tmp_pa
 
     small = dict(preset="phase1", days=1, minutes=0.02, width=96, height=64)
     run_sim(SimConfig(**small, seed=1), tmp_path / "o")
-    first = sorted(p.name for p in (tmp_path / "o" / "videos").iterdir())
+    first = sorted(p.name for p in (tmp_path / "o" / "videos").glob("*.mp4"))
     run_sim(SimConfig(**small, seed=1), tmp_path / "o")  # the same run: redone in place
     with pytest.raises(ConfigError, match=r"holds the output of another simulation.*\(overwrite\)"):
         run_sim(SimConfig(**small, seed=2), tmp_path / "o")
     run_sim(SimConfig(**small, seed=2), tmp_path / "o", overwrite=True)
-    second = sorted(p.name for p in (tmp_path / "o" / "videos").iterdir())
+    second = sorted(p.name for p in (tmp_path / "o" / "videos").glob("*.mp4"))
     assert len(first) == len(second) == 1 and first != second  # replaced, not mixed
     scene = json.loads((tmp_path / "o" / "scene.json").read_text())
     assert scene["seed"] == 2 and len(scene["sessions"]) == 1

@@ -41,3 +41,20 @@ def test_explicit_and_sidecar(tmp_path):
     (tmp_path / "tree_window.json").write_text("{}")
     with pytest.raises(VideoError, match="start_utc"):
         start_time_for(v)
+
+
+def test_sidecar_crop(tmp_path):
+    import json
+
+    from windcam.errors import VideoError
+    from windcam.video.names import sidecar_crop
+
+    video = tmp_path / "20240601T120000Z.mp4"
+    assert sidecar_crop(video) is None
+    video.with_suffix(".json").write_text(json.dumps({"start_utc": "2024-06-01T12:00:00Z"}))
+    assert sidecar_crop(video) is None
+    video.with_suffix(".json").write_text(json.dumps({"crop_xyxy": [10, 20, 110, 220]}))
+    assert sidecar_crop(video) == (10, 20, 110, 220)
+    video.with_suffix(".json").write_text(json.dumps({"crop_xyxy": [10, 20.5, 110]}))
+    with pytest.raises(VideoError, match="four whole pixel numbers"):
+        sidecar_crop(video)

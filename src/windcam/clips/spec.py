@@ -40,6 +40,9 @@ class ClipSpec(StageConfig):
     crop_size: tuple[int, int] = Field((1280, 720), description="Width, height of the default centred crop, px "
                                                                 "(seed: 1280x720).")
     out_size: int = Field(224, ge=16, le=1024, description="Output frame size (square), px (seed: 224).")
+    crop_margin: float = Field(0.1, ge=0, le=1, description="A crown's crop: its box padded by this share of its "
+                                                            "size on each side (the estimate's per-tree window, "
+                                                            "and the simulator's per-video crop).")
 
     @model_validator(mode="after")
     def _box(self) -> ClipSpec:

@@ -42,7 +42,7 @@ from windcam.features.quality import blur_variance, occlusion_fraction
 from windcam.features.transform import crop_box
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc
-from windcam.video.names import start_time_for, unmatched_keys
+from windcam.video.names import sidecar_crop, start_time_for, unmatched_keys
 from windcam.video.reader import VideoInfo, probe
 from windcam.weather.readers import read_station_files
 from windcam.weather.series import WindSeries
@@ -91,7 +91,8 @@ def _check_video(job: VideoJob, cfg: DatasetConfig, series: WindSeries) -> tuple
         raise VideoError(f"{job.path}: the station series ({span}) does not cover the video "
                          f"({iso_utc(job.start_utc_ns)} + {info.duration_s:.0f} s)")
     try:
-        box = crop_box(info.width, info.height, crop_xyxy=cfg.clip.crop_xyxy, size=cfg.clip.crop_size)
+        own = sidecar_crop(job.path)  # a video's own crop (its sidecar) wins over the dataset's
+        box = crop_box(info.width, info.height, crop_xyxy=own or cfg.clip.crop_xyxy, size=cfg.clip.crop_size)
     except ValueError as exc:
         raise VideoError(f"{job.path}: {exc}") from None
     return info, box

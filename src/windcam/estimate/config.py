@@ -34,7 +34,6 @@ class EstimateConfig(StageConfig):
                             "box centre drifts by more than drift_frac of its width over the segment.")
     drift_frac: float = Field(0.15, ge=0, le=10, description="camera auto: drift (share of the box width) above "
                                                              "which a track is treated as seen from a moving camera.")
-    margin: float = Field(0.1, ge=0, le=1, description="Crop padding on each side, share of the box size.")
     fit_order: int = Field(2, ge=0, le=4, description="Polynomial order of the moving-camera box fit.")
     detect_every: int = Field(1, ge=1, le=20, description="Detect on every n-th sampled frame and reuse the "
                                                          "boxes in between (fixed cameras only; 1: every frame).")

@@ -76,11 +76,12 @@ def _camera(track: TreeTrack, cfg: EstimateConfig) -> str:
     return "moving" if drift > cfg.drift_frac * max(width, 1.0) else "fixed"
 
 
-def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, camera: str, margin: float,
+def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, camera: str,
                order: int) -> tuple[np.ndarray, np.ndarray]:
-    """The motion model's input for one tree (C, S, S) float32 and its windows (n, 4)."""
+    """The motion model's input for one tree (C, S, S) float32 and its windows (n, 4): the
+    crown's box padded by the model's ``crop_margin`` (as its training crops were)."""
     windows = crop_windows(seg.instants_s[track.frames], track.xyxy, seg.instants_s, frame_wh=seg.frame_wh,
-                           camera=camera, margin=margin, order=order)  # type: ignore[arg-type]
+                           camera=camera, margin=spec.crop_margin, order=order)  # type: ignore[arg-type]
     frames = np.stack([preprocess(g, tuple(w), spec.out_size) for g, w in zip(seg.grey, windows, strict=True)])
     return input_tensor(frames, norm), windows
 
@@ -100,7 +101,7 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
     inputs, windows, cams = [], {}, []
     for t in tracks:
         cam = _camera(t, cfg)
-        x, w = tree_input(seg, t, spec=spec, norm=norm, camera=cam, margin=cfg.margin, order=cfg.fit_order)
+        x, w = tree_input(seg, t, spec=spec, norm=norm, camera=cam, order=cfg.fit_order)
         inputs.append(x)
         windows[t.track_id] = w
         cams.append(cam)

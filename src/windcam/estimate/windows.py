@@ -14,6 +14,8 @@ from typing import Literal
 
 import numpy as np
 
+from windcam.features.transform import padded_boxes
+
 __all__ = ["Camera", "crop_windows"]
 
 Camera = Literal["fixed", "moving"]
@@ -48,10 +50,4 @@ def crop_windows(t_s: np.ndarray, xyxy: np.ndarray, instants_s: np.ndarray, *, f
         c = np.stack([np.polyval(np.polyfit(t - t0, centre[:, k], deg), inst - t0) for k in (0, 1)], axis=1)
         s = np.stack([np.polyval(np.polyfit(t - t0, size[:, k], deg), inst - t0) for k in (0, 1)], axis=1)
         s = np.maximum(s, 2.0)
-    half = s * (0.5 + margin)
-    w, h = frame_wh
-    x1 = np.clip(np.floor(c[:, 0] - half[:, 0]), 0, w - 2)
-    y1 = np.clip(np.floor(c[:, 1] - half[:, 1]), 0, h - 2)
-    x2 = np.clip(np.ceil(c[:, 0] + half[:, 0]), x1 + 2, w)
-    y2 = np.clip(np.ceil(c[:, 1] + half[:, 1]), y1 + 2, h)
-    return np.stack([x1, y1, x2, y2], axis=1).astype(int)
+    return padded_boxes(c, s, margin, frame_wh)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["crop_box", "preprocess"]
+__all__ = ["crop_box", "padded_boxes", "preprocess"]
 
 
 def crop_box(frame_w: int, frame_h: int, *, crop_xyxy: tuple[int, int, int, int] | None = None,
@@ -46,3 +46,16 @@ def preprocess(grey: np.ndarray, box: tuple[int, int, int, int], out_size: int =
     """Crop ``grey`` (h, w) uint8 to ``box`` and resize bilinearly to (out_size, out_size) uint8."""
     x1, y1, x2, y2 = box
     return cv2.resize(grey[y1:y2, x1:x2], (out_size, out_size), interpolation=cv2.INTER_LINEAR)
+
+
+def padded_boxes(centre: np.ndarray, size: np.ndarray, margin: float, frame_wh: tuple[int, int]) -> np.ndarray:
+    """Integer boxes (n, 4) around ``centre`` (n, 2) of ``size`` (n, 2) px, padded by
+    ``margin`` of the size on each side, clipped to the frame (at least 2 px each way)."""
+    c = np.asarray(centre, np.float64).reshape(-1, 2)
+    half = np.asarray(size, np.float64).reshape(-1, 2) * (0.5 + margin)
+    w, h = frame_wh
+    x1 = np.clip(np.floor(c[:, 0] - half[:, 0]), 0, w - 2)
+    y1 = np.clip(np.floor(c[:, 1] - half[:, 1]), 0, h - 2)
+    x2 = np.clip(np.ceil(c[:, 0] + half[:, 0]), x1 + 2, w)
+    y2 = np.clip(np.ceil(c[:, 1] + half[:, 1]), y1 + 2, h)
+    return np.stack([x1, y1, x2, y2], axis=1).astype(int)

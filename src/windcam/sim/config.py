@@ -66,6 +66,10 @@ class SimConfig(StageConfig):
     same_tree: bool = Field(False, description="phase1: one tree on one tripod spot for the whole campaign (the "
                                                "seed's Phase 1): its species, shape and placement are drawn once; "
                                                "leaf density, wind and the look still change per session.")
+    crop_sidecar: bool = Field(False, description="phase1: write each video's crop — the crown's median box over "
+                                                  "the session padded by clip.crop_margin — into its JSON sidecar, "
+                                                  "so a dataset built from it holds per-tree crops like the "
+                                                  "estimate's (the training data of a motion model).")
     start_date: dt.date = Field(dt.date(2024, 1, 15), description="First possible recording day.")
     end_date: dt.date = Field(dt.date(2024, 6, 20), description="Last possible recording day.")
     day_mean_range_kmh: tuple[float, float] = Field(

@@ -386,6 +386,8 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
                     progress(ProgressUpdate(spec.video, done, total))
         truth_path = out / "truth" / (video_path.stem + ".csv.gz")
         write_truth(truth_path, truth)
+        if cfg.preset == "phase1" and cfg.crop_sidecar:
+            _write_crop_sidecar(video_path, plan, truth, (scene.width, scene.height), cfg.clip.crop_margin)
         w = window_truth(truth, scene.fps, scene.n_frames, clip=cfg.clip)
         w.insert(0, "video", spec.video)
         w["mid_utc"] = plan.start_utc + pd.to_timedelta(w["mid_s"], unit="s")
@@ -408,6 +410,19 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
     if preview is not None and previews:
         _write_preview(Path(preview), previews, all_windows, hourly_read, plans[0])
     return SimResult(out, videos, truths, station_files, floor)
+
+
+def _write_crop_sidecar(video: Path, plan: DayPlan, truth: pd.DataFrame, frame_wh: tuple[int, int],
+                        margin: float) -> None:
+    """``<video>.json``: the start time and the crop a per-tree model sees — the crown's
+    median box over the session, padded by ``margin`` (the estimate's window for a tree
+    seen from a fixed camera)."""
+    from windcam.features.transform import padded_boxes
+
+    box = truth[["x1", "y1", "x2", "y2"]].median().to_numpy()
+    crop = padded_boxes((box[:2] + box[2:])[None] / 2, (box[2:] - box[:2])[None], margin, frame_wh)[0]
+    write_json_atomic(video.with_suffix(".json"), {"start_utc": plan.start_utc.isoformat().replace("+00:00", "Z"),
+                                                   "crop_xyxy": [int(v) for v in crop]})
 
 
 def _frame_rows(by_frame: object, i: int) -> pd.DataFrame:

@@ -12,7 +12,8 @@ import pandas as pd
 
 from windcam.errors import VideoError
 
-__all__ = ["PATTERNS", "explicit_key_for", "parse_start_utc", "start_or_none", "start_time_for", "unmatched_keys"]
+__all__ = ["PATTERNS", "explicit_key_for", "parse_start_utc", "sidecar_crop", "start_or_none", "start_time_for",
+           "unmatched_keys"]
 
 #: Built-in file-name patterns (the time is UTC), tried in order.
 PATTERNS: tuple[tuple[str, str, str], ...] = (
@@ -117,3 +118,20 @@ def start_or_none(path: str | Path, start_utc: str | None = None) -> pd.Timestam
         logging.getLogger(__name__).info("%s: no start time in its name or a sidecar; UTC times left empty "
                                          "(start_utc)", path)
         return None
+
+
+def sidecar_crop(path: str | Path) -> tuple[int, int, int, int] | None:
+    """The video's own crop box ``x1,y1,x2,y2`` (source px) from its JSON sidecar's
+    ``crop_xyxy``, when it has one (the simulator writes the crown's padded box there)."""
+    sidecar = Path(path).with_suffix(".json")
+    if not sidecar.is_file():
+        return None
+    try:
+        value = json.loads(sidecar.read_text(encoding="utf-8")).get("crop_xyxy")
+    except (OSError, ValueError, AttributeError) as exc:
+        raise VideoError(f"{sidecar}: not a JSON object ({exc})") from None
+    if value is None:
+        return None
+    if not (isinstance(value, list) and len(value) == 4 and all(isinstance(v, int) for v in value)):
+        raise VideoError(f"{sidecar}: crop_xyxy must be four whole pixel numbers [x1, y1, x2, y2], got {value!r}")
+    return tuple(value)  # type: ignore[return-value]
