@@ -15,9 +15,14 @@ TABLE_4_3_REGRESSOR = 451_937
 MOTION_CNN = 420_737
 
 
-def test_registry_lists_both_models():
-    assert list_models() == ["motion-cnn", "phase1-cnn"]
+def test_registry_lists_the_models():
+    assert list_models() == ["motion-cnn", "motion-cnn-grey", "phase1-cnn"]
     assert model_entry("motion-cnn").uses_flow and not model_entry("phase1-cnn").uses_flow
+    grey = model_entry("motion-cnn-grey")  # the ablation twin: the same network, no flow channel
+    assert grey.in_channels == 20 and not grey.uses_flow
+    from windcam.models import create_model, parameter_count
+
+    assert parameter_count(create_model("motion-cnn")) - parameter_count(create_model("motion-cnn-grey")) == 7 * 7 * 32
     with pytest.raises(ValueError, match="did you mean 'motion-cnn'"):
         model_entry("motion_cnn")
 

@@ -5,6 +5,7 @@ name                    in_channels  what
 ======================  ===========  ==========================================================
 ``phase1-cnn``          20           Table 4.3: 8 logits (classification) or 1 value (regression)
 ``motion-cnn``          21           §4.3.4: 20 grey frames + flow channel → 1 value, km/h
+``motion-cnn-grey``     20           the motion-cnn without its flow channel (ablation, Table 5.4)
 ======================  ===========  ==========================================================
 
 Needs the ``[train]`` extra (torch). Checkpoints: :mod:`windcam.models.checkpoint`.
@@ -50,6 +51,8 @@ _REGISTRY: dict[str, ModelEntry] = {
                              "Table 4.3: 20 grey frames -> 8 wind classes or km/h"),
     "motion-cnn": ModelEntry("motion-cnn", _motion, 21, ("regression",), True,
                              "§4.3.4: 20 grey frames + optical-flow magnitude -> km/h"),
+    "motion-cnn-grey": ModelEntry("motion-cnn-grey", _motion, 20, ("regression",), False,
+                                  "motion-cnn without the flow channel (grey-only ablation, Table 5.4)"),
 }
 
 

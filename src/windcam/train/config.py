@@ -48,21 +48,21 @@ class TrainConfig(StageConfig):
 
     @model_validator(mode="after")
     def _task_fits(self) -> TrainConfig:
-        if self.model == "motion-cnn" and self.task == "classification":
+        if self.model.startswith("motion-cnn") and self.task == "classification":
             raise ValueError("motion-cnn is a regressor: task must be 'regression'")
         return self
 
     @property
     def resolved_task(self) -> str:
-        return self.task or ("regression" if self.model == "motion-cnn" else "classification")
+        return self.task or ("regression" if self.model.startswith("motion-cnn") else "classification")
 
     @property
     def resolved_epochs(self) -> int:
-        return self.max_epochs or (120 if self.model == "motion-cnn" else 50)
+        return self.max_epochs or (120 if self.model.startswith("motion-cnn") else 50)
 
     @property
     def resolved_delta(self) -> float:
-        return self.huber_delta or (3.6 if self.model == "motion-cnn" else 1.0)
+        return self.huber_delta or (3.6 if self.model.startswith("motion-cnn") else 1.0)
 
 
 class GridConfig(StageConfig):
