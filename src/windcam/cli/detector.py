@@ -116,7 +116,8 @@ def eval_(
     weights: Annotated[str, typer.Argument(help=_WEIGHTS)],
     data: Annotated[Path, typer.Argument(help="Dataset data.yaml.")],
     split: Annotated[str, typer.Option("--split", help="val | test | train.")] = "val",
-    imgsz: Annotated[Optional[int], typer.Option("--imgsz", help="Input size, px (default 640).")] = None,
+    imgsz: Annotated[Optional[int], typer.Option("--imgsz", help="Input size, px (default: the model's "
+                                                                 "training size).")] = None,
     backend: Annotated[str, typer.Option("--backend", help="auto | yolo | onnx.")] = "auto",
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="DetectConfig YAML.")] = None,
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Also write the JSON here.")] = None,
@@ -139,7 +140,8 @@ def eval_(
 def export(
     weights: Annotated[str, typer.Argument(help="A YOLOv8 .pt (or 'default').")],
     onnx: Annotated[bool, typer.Option("--onnx", help="Write ONNX (dynamic batch and size).")] = False,
-    imgsz: Annotated[int, typer.Option("--imgsz", help="Size the graph is traced at, px.")] = 640,
+    imgsz: Annotated[Optional[int], typer.Option("--imgsz", help="Size the graph is traced at, px (default: the "
+                                                                 "training size).")] = None,
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Output .onnx (default: beside it).")] = None,
 ) -> None:
     """Export a detector for ONNX Runtime."""
@@ -157,7 +159,8 @@ def run(
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder: detections.txt (MOT), annotated.mp4.")],
     backend: Annotated[str, typer.Option("--backend", help="auto | yolo | onnx.")] = "auto",
     every: Annotated[int, typer.Option("--every", help="Detect on every N-th frame.")] = 1,
-    imgsz: Annotated[Optional[int], typer.Option("--imgsz", help="Input size, px (default 640).")] = None,
+    imgsz: Annotated[Optional[int], typer.Option("--imgsz", help="Input size, px (default: the model's "
+                                                                 "training size).")] = None,
     conf: Annotated[Optional[float], typer.Option("--conf", help="Confidence threshold (default 0.35).")] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="DetectConfig YAML.")] = None,
     no_video: Annotated[bool, typer.Option("--no-video", help="Skip annotated.mp4.")] = False,

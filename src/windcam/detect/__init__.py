@@ -85,9 +85,10 @@ def open_detector(spec: str | Path = "default", *, backend: Backend = "auto",
     return YoloDetector(path, cfg)  # type: ignore[arg-type]
 
 
-def export_detector(weights: str | Path, *, imgsz: int = 640, out: str | Path | None = None) -> Path:
+def export_detector(weights: str | Path, *, imgsz: int | None = None, out: str | Path | None = None) -> Path:
     """Export a YOLOv8 ``.pt`` to ONNX with dynamic batch and input size (opset chosen by
-    Ultralytics, no graph simplifier: it would need a download). Returns the ``.onnx`` path."""
+    Ultralytics, no graph simplifier: it would need a download), traced at ``imgsz``
+    (default: the training size, which the ONNX detector then uses). Returns the ``.onnx``."""
     import warnings
 
     from windcam.detect.yolo import load_yolo
@@ -96,7 +97,8 @@ def export_detector(weights: str | Path, *, imgsz: int = 640, out: str | Path | 
     model = load_yolo(path)  # type: ignore[arg-type]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)  # torch's note on the TorchScript exporter
-        produced = Path(model.export(format="onnx", dynamic=True, simplify=False, imgsz=imgsz, device="cpu",
+        size = imgsz or int(model.overrides.get("imgsz") or 640)
+        produced = Path(model.export(format="onnx", dynamic=True, simplify=False, imgsz=size, device="cpu",
                                      verbose=False))
     if out is not None and Path(out) != produced:
         produced.replace(out)

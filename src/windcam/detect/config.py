@@ -38,7 +38,9 @@ class DetectConfig(StageConfig):
 
     conf_threshold: float = Field(0.35, ge=0, le=1, description="Keep boxes with confidence ≥ this (seed: 0.35).")
     iou_threshold: float = Field(0.5, ge=0, le=1, description="NMS IoU threshold (seed: 0.5).")
-    imgsz: int = Field(640, ge=32, le=4096, description="Network input, px on the long side (multiple of 32).")
+    imgsz: int | None = Field(None, ge=32, le=4096, description="Network input, px on the long side (multiple of "
+                                                               "32); default: the size the model was trained at "
+                                                               "(320 for the shipped detector), else 640.")
     rect: bool = Field(True, description="Pad the short side only to a multiple of 32 (16:9 at 640 → 384×640) "
                                          "instead of a square imgsz×imgsz.")
     max_det: int = Field(300, ge=1, le=3000, description="At most this many boxes per frame.")

@@ -32,4 +32,4 @@ def evaluate_detector(weights: str | Path, data_yaml: str | Path, *, split: str 
             progress(ProgressUpdate("overall", min(i + cfg.batch, len(items)), len(items)))
     metrics = detection_metrics(preds, [it.xyxy for it in items], conf_threshold=cfg.conf_threshold)
     return {**metrics, "detector": str(weights), "backend": detector.name, "split": split,
-            "data": str(data_yaml), "imgsz": cfg.imgsz, "conf_threshold": cfg.conf_threshold}
+            "data": str(data_yaml), "imgsz": getattr(detector, "imgsz", None), "conf_threshold": cfg.conf_threshold}

@@ -45,6 +45,13 @@ def decode_yolov8(raw: np.ndarray, *, conf_threshold: float, iou_threshold: floa
     return xyxy[idx].astype(np.float32), scores[idx].astype(np.float32)
 
 
+def _exported_imgsz(session) -> int | None:
+    """The ``imgsz`` Ultralytics wrote into the model's metadata (e.g. ``'[320, 320]'``)."""
+    text = session.get_modelmeta().custom_metadata_map.get("imgsz", "")
+    numbers = [int(v) for v in text.strip("[]() ").split(",") if v.strip().isdigit()]
+    return max(numbers) if numbers else None
+
+
 class OnnxDetector:
     """Detect crowns with an exported YOLOv8 ONNX model on ONNX Runtime (CPU).
 
@@ -82,12 +89,14 @@ class OnnxDetector:
         #: a model exported without dynamic axes only takes its fixed square input
         self.fixed_hw = tuple(dims) if all(isinstance(d, int) for d in dims) else None
         self.dynamic_batch = not isinstance(inp.shape[0], int)
+        #: the input size: as configured, else the size the model was exported at (its training size)
+        self.imgsz = int(self.cfg.imgsz or _exported_imgsz(self.session) or 640)
 
     def input_shape(self, height: int, width: int) -> tuple[int, int]:
         """Network input (h, w) for a frame of ``height`` × ``width``."""
         if self.fixed_hw is not None:
             return self.fixed_hw  # type: ignore[return-value]
-        return rect_shape(height, width, self.cfg.imgsz, rect=self.cfg.rect)
+        return rect_shape(height, width, self.imgsz, rect=self.cfg.rect)
 
     def detect(self, frames: list[np.ndarray]) -> list[Detections]:
         """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR."""

@@ -61,13 +61,15 @@ class YoloDetector:
         self.weights = Path(weights)
         self.model = load_yolo(self.weights, threads=self.cfg.threads)
         self.device = _device(self.cfg.device)
+        #: the input size: as configured, else the model's training size
+        self.imgsz = int(self.cfg.imgsz or self.model.overrides.get("imgsz") or 640)
 
     def detect(self, frames: list[np.ndarray]) -> list[Detections]:
         """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR."""
         out: list[Detections] = []
         c = self.cfg
         for i in range(0, len(frames), c.batch):
-            results = self.model.predict(list(frames[i:i + c.batch]), imgsz=c.imgsz, conf=c.conf_threshold,
+            results = self.model.predict(list(frames[i:i + c.batch]), imgsz=self.imgsz, conf=c.conf_threshold,
                                          iou=c.iou_threshold, max_det=c.max_det, rect=c.rect, device=self.device,
                                          verbose=False, half=False)
             for r in results:

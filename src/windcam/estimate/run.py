@@ -9,7 +9,10 @@ estimate per tree, drop trees below ``c_min`` and fuse the rest.
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,7 +31,7 @@ from windcam.train.data import Norm, input_tensor
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["SegmentEstimate", "TreeEstimate", "detect_segment", "estimate_segment", "tree_input"]
+__all__ = ["SegmentEstimate", "StageTimer", "TreeEstimate", "detect_segment", "estimate_segment", "tree_input"]
 
 
 @dataclass(frozen=True)
@@ -76,37 +79,58 @@ def _camera(track: TreeTrack, cfg: EstimateConfig) -> str:
     return "moving" if drift > cfg.drift_frac * max(width, 1.0) else "fixed"
 
 
+class StageTimer:
+    """Wall time per pipeline stage, s (``with timer("detect"): …``)."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+
+    @contextlib.contextmanager
+    def __call__(self, stage: str) -> Iterator[None]:
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[stage] = self.seconds.get(stage, 0.0) + time.perf_counter() - t0
+
+
 def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, camera: str,
-               order: int) -> tuple[np.ndarray, np.ndarray]:
+               order: int, timer: StageTimer | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The motion model's input for one tree (C, S, S) float32 and its windows (n, 4): the
     crown's box padded by the model's ``crop_margin`` (as its training crops were)."""
-    windows = crop_windows(seg.instants_s[track.frames], track.xyxy, seg.instants_s, frame_wh=seg.frame_wh,
-                           camera=camera, margin=spec.crop_margin, order=order)  # type: ignore[arg-type]
-    frames = np.stack([preprocess(g, tuple(w), spec.out_size) for g, w in zip(seg.grey, windows, strict=True)])
-    return input_tensor(frames, norm), windows
+    timer = timer or StageTimer()
+    with timer("crop"):
+        windows = crop_windows(seg.instants_s[track.frames], track.xyxy, seg.instants_s, frame_wh=seg.frame_wh,
+                               camera=camera, margin=spec.crop_margin, order=order)  # type: ignore[arg-type]
+        frames = np.stack([preprocess(g, tuple(w), spec.out_size) for g, w in zip(seg.grey, windows, strict=True)])
+    with timer("flow"):  # the flow channel and the z-score, exactly as in training
+        return input_tensor(frames, norm), windows
 
 
 def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: ClipSpec, norm: Norm,
-                     cfg: EstimateConfig) -> SegmentEstimate:
+                     cfg: EstimateConfig, timer: StageTimer | None = None) -> SegmentEstimate:
     """Fuse the trees of one segment (detections given, one per sampled frame)."""
+    timer = timer or StageTimer()
     n = len(seg.grey)
     end = seg.start_s + spec.clip_s
     empty = Fused(np.nan, np.nan, np.nan, 0)
     if not any(len(d) for d in dets):
         return SegmentEstimate(seg.index, seg.start_s, end, empty, reason="no tree detected", detections=dets)
-    tracks = [t for t in track_segment(dets, cfg.sort) if len(t.frames) >= cfg.keep_share * n]
+    with timer("track"):
+        tracks = [t for t in track_segment(dets, cfg.sort) if len(t.frames) >= cfg.keep_share * n]
     if not tracks:
         return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
                                reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment")
     inputs, windows, cams = [], {}, []
     for t in tracks:
         cam = _camera(t, cfg)
-        x, w = tree_input(seg, t, spec=spec, norm=norm, camera=cam, order=cfg.fit_order)
+        x, w = tree_input(seg, t, spec=spec, norm=norm, camera=cam, order=cfg.fit_order, timer=timer)
         inputs.append(x)
         windows[t.track_id] = w
         cams.append(cam)
-    winds = np.concatenate([np.asarray(model(np.stack(inputs[i:i + cfg.batch]))).reshape(-1)
-                            for i in range(0, len(inputs), cfg.batch)])
+    with timer("cnn"):
+        winds = np.concatenate([np.asarray(model(np.stack(inputs[i:i + cfg.batch]))).reshape(-1)
+                                for i in range(0, len(inputs), cfg.batch)])
     conf = np.array([t.mean_confidence for t in tracks])
     used = conf >= cfg.c_min
     trees = [TreeEstimate(t.track_id, tuple(int(v) for v in np.median(windows[t.track_id], axis=0)),

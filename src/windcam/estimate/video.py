@@ -23,7 +23,7 @@ from windcam.detect import open_detector
 from windcam.detect.draw import GREEN_BGR
 from windcam.errors import VideoError
 from windcam.estimate.config import EstimateConfig
-from windcam.estimate.run import SegmentEstimate, check_motion_model, detect_segment, estimate_segment
+from windcam.estimate.run import SegmentEstimate, StageTimer, check_motion_model, detect_segment, estimate_segment
 from windcam.estimate.segments import Segment, iter_segments, segment_spec
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc_array
@@ -38,9 +38,13 @@ __all__ = ["EstimateResult", "estimate_video"]
 
 @dataclass(frozen=True)
 class EstimateResult:
+    """What ``estimate_video`` wrote, and its wall time per stage (s): decode, detect, track,
+    crop, flow, cnn, write."""
+
     out: Path
     segments: pd.DataFrame
     trees: pd.DataFrame
+    seconds: dict[str, float]
 
 
 def _draw(seg: Segment, est: SegmentEstimate, k: int) -> np.ndarray:
@@ -116,16 +120,24 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
         w, h = info.width - info.width % 2, info.height - info.height % 2
         writer = VideoWriter(out / "annotated.mp4", width=w, height=h, fps=spec.n_frames / spec.clip_s)
     seg_rows, tree_rows = [], []
+    timer = StageTimer()
+    segments_iter = iter_segments(video, spec)
     try:
-        for seg in iter_segments(video, spec):
-            dets = detect_segment(det, seg, cfg.detect_every)
-            est = estimate_segment(seg, dets, net, spec=spec, norm=norm, cfg=cfg)
+        while True:
+            with timer("decode"):
+                seg = next(segments_iter, None)
+            if seg is None:
+                break
+            with timer("detect"):
+                dets = detect_segment(det, seg, cfg.detect_every)
+            est = estimate_segment(seg, dets, net, spec=spec, norm=norm, cfg=cfg, timer=timer)
             row, trees = _rows(est, start)
             seg_rows.append(row)
             tree_rows.extend(trees)
             if writer is not None:
-                for k in range(len(seg.bgr)):
-                    writer.write(np.ascontiguousarray(_draw(seg, est, k)[: writer.height, : writer.width, ::-1]))
+                with timer("write"):
+                    for k in range(len(seg.bgr)):
+                        writer.write(np.ascontiguousarray(_draw(seg, est, k)[: writer.height, : writer.width, ::-1]))
             if progress is not None:
                 progress(ProgressUpdate("overall", len(seg_rows), total))
     except BaseException:
@@ -133,7 +145,8 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
             writer.abort()
         raise
     if writer is not None:
-        writer.close()
+        with timer("write"):
+            writer.close()
     if not seg_rows:
         raise VideoError(f"{video} holds no complete {spec.clip_s} s segment")
     segments = pd.DataFrame(seg_rows)
@@ -152,8 +165,10 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
         **meta, "metrics": metrics,
         "segments": [{**r, "trees": [t for t in tree_rows if t["segment"] == r["segment"]]}
                      for r in segments.to_dict("records")]}))
-    _report(out, meta, segments, trees, metrics)
-    return EstimateResult(out, segments, trees)
+    with timer("write"):
+        _report(out, meta, segments, trees, metrics)
+    logger.info("stage seconds: %s", {k: round(v, 2) for k, v in timer.seconds.items()})
+    return EstimateResult(out, segments, trees, dict(timer.seconds))
 
 
 def _with_station(segments: pd.DataFrame, station: list[str], start: pd.Timestamp | None, clip_s: float,
