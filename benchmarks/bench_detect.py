@@ -1,6 +1,7 @@
 """Detector speed on 1280×720 frames, 2 threads (issue #11).
 
-ms/frame of each backend at imgsz 640, square (640×640) and rectangular (384×640):
+ms/frame of each backend at imgsz 640, square (640×640) and rectangular (384×640), and at
+the shipped model's own size (320, rectangular: 192×320):
 
 - **yolo**: Ultralytics' own ``predict`` on the ``.pt`` (its letterbox, NMS, threads);
 - **onnx**: windcam's ONNX Runtime path (own letterbox and NMS, batch 1 and 8);
@@ -63,8 +64,8 @@ def main() -> None:
     print("| input | yolo (Ultralytics predict) | onnx batch 1 | onnx batch 8 | onnx b1 / yolo | vegetation |")
     print("| --- | --- | --- | --- | --- | --- |")
     veg = per_frame_ms(open_detector("vegetation"), frames, batch=1, repeat=args.repeat)
-    for rect, label in ((False, "640x640"), (True, "384x640")):
-        cfg = DetectConfig(imgsz=640, rect=rect, threads=THREADS, batch=1)
+    for size, rect, label in ((640, False, "640x640"), (640, True, "384x640"), (320, True, "192x320 (default)")):
+        cfg = DetectConfig(imgsz=size, rect=rect, threads=THREADS, batch=1)
         yolo = per_frame_ms(open_detector(pt, backend="yolo", cfg=cfg), frames, batch=1, repeat=args.repeat)
         ort1 = per_frame_ms(open_detector(onnx, backend="onnx", cfg=cfg), frames, batch=1, repeat=args.repeat)
         cfg8 = cfg.model_copy(update={"batch": 8})

@@ -184,6 +184,17 @@ CASES: list[Case] = [
     Case("models", "training config with a misspelt key",
          lambda d: ["train", str(_write(d, "t.yaml", "dataset: ds\nlearning_rate: 0.001\n")), "--out", "r"], 2,
          "learning_rate"),
+    # ---- detection and tracking (issues #11, #12): no downloads, no guessing
+    Case("detection", "detector weights that do not exist (a hub name such as yolov8n.pt)",
+         lambda d: ["detector", "run", "yolov8n.pt", str(TREE), "--out", "det"], 1,
+         "windcam never downloads weights", ("det/annotated.mp4",)),
+    Case("detection", "a CVAT export whose classes include no `tree`",
+         lambda d: (_write(d, "obj.names", "car\nperson\n"), _write(d, "f.txt", "0 0.5 0.5 0.1 0.1\n"),
+                    shutil.copy(TREE, d / "f.mp4"),
+                    ["detector", "import", str(d), "--out", "ds"])[-1], 1, "none is 'tree'", ("ds",)),
+    Case("detection", "a detections file for `track` that is not MOT text",
+         lambda d: ["track", str(_write(d, "det.txt", "frame x y\n1 2 3\n")), "--out", "t.txt"], 1,
+         "expected MOT rows", ("t.txt",)),
 ]
 
 

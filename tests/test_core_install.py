@@ -74,3 +74,18 @@ def test_onnx_prediction_runs_without_torch(tmp_path, tiny_dataset):
     assert proc.returncode == 0, proc.stderr
     assert "code 0" in proc.stdout and "torch imported False" in proc.stdout
     assert (tmp_path / "p" / "predictions.csv").read_text().startswith("t_mid_utc,t_mid_s,wind_kmh")
+
+
+def test_shipped_detector_runs_without_torch(tmp_path):
+    """The shipped detector runs through ONNX Runtime in a core install."""
+    from tests.conftest import TREE_VIDEO
+
+    proc = run_blocked(f"""
+        from windcam.cli import main
+        print("code", main(["detector", "run", "default", {str(TREE_VIDEO)!r}, "--out", {str(tmp_path / "d")!r}]))
+        print("torch imported", any(m.split(".")[0] in ("torch", "ultralytics") for m in sys.modules))
+        """)
+    assert proc.returncode == 0, proc.stderr
+    assert "code 0" in proc.stdout and "torch imported False" in proc.stdout
+    rows = (tmp_path / "d" / "detections.txt").read_text().splitlines()
+    assert len(rows) >= 61  # the tree in at least 90 % of the 68 frames

@@ -68,14 +68,26 @@ class YoloDetector:
         """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR."""
         out: list[Detections] = []
         c = self.cfg
-        for i in range(0, len(frames), c.batch):
-            results = self.model.predict(list(frames[i:i + c.batch]), imgsz=self.imgsz, conf=c.conf_threshold,
-                                         iou=c.iou_threshold, max_det=c.max_det, rect=c.rect, device=self.device,
-                                         verbose=False, half=False)
+        for batch in _batches(frames, c.batch):
+            results = self.model.predict(batch, imgsz=self.imgsz, conf=c.conf_threshold, iou=c.iou_threshold,
+                                         max_det=c.max_det, rect=c.rect, device=self.device, verbose=False,
+                                         half=False)
             for r in results:
                 boxes = r.boxes
                 out.append(Detections(boxes.xyxy.cpu().numpy(), boxes.conf.cpu().numpy()))
         return out
+
+
+def _batches(frames: list[np.ndarray], size: int) -> list[list[np.ndarray]]:
+    """Consecutive runs of same-sized frames, at most ``size`` each: Ultralytics letterboxes a
+    batch of mixed sizes to a square, so a frame's boxes would depend on its neighbours."""
+    out: list[list[np.ndarray]] = []
+    for f in frames:
+        if out and len(out[-1]) < size and out[-1][0].shape == f.shape:
+            out[-1].append(f)
+        else:
+            out.append([f])
+    return out
 
 
 def _device(device: str) -> str:

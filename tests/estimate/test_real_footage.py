@@ -1,0 +1,22 @@
+"""The estimate on real footage (tests/data/video/tree_window.mp4), with the training-free
+and the shipped detectors: every output written, the tree found."""
+
+import pandas as pd
+import pytest
+
+from tests.conftest import TREE_VIDEO, fixture_path
+from windcam.estimate.video import estimate_video
+
+
+@pytest.mark.parametrize(("detector", "backend"), [("vegetation", "auto"), ("default", "yolo"),
+                                                    ("default", "onnx")])
+def test_estimate_on_the_real_tree(tiny_motion_model, tmp_path, detector, backend):
+    out = tmp_path / "e"
+    result = estimate_video(fixture_path(TREE_VIDEO), out, model=tiny_motion_model, detector=detector,
+                            detector_backend=backend, backend="torch", start_utc="2024-06-01T12:00:00Z")
+    for name in ("segments.csv", "trees.csv", "segments.json", "annotated.mp4", "report.html", "series.png"):
+        assert (out / name).stat().st_size > 0, name
+    seg = pd.read_csv(out / "segments.csv")
+    assert len(seg) == 1 and seg["n_trees"][0] >= 1  # 4.5 s: one segment, the tree tracked through it
+    assert seg["t_start_utc"][0] == "2024-06-01T12:00:00Z"
+    assert set(result.seconds) >= {"decode", "detect", "track", "crop", "flow", "cnn", "write"}
