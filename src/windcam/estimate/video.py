@@ -118,7 +118,8 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
     writer = None
     if annotate:
         w, h = info.width - info.width % 2, info.height - info.height % 2
-        writer = VideoWriter(out / "annotated.mp4", width=w, height=h, fps=spec.n_frames / spec.clip_s)
+        writer = VideoWriter(out / "annotated.mp4", width=w, height=h, fps=spec.n_frames / spec.clip_s,
+                             preset="superfast", threads=cfg.threads)  # a preview: speed over size
     seg_rows, tree_rows = [], []
     timer = StageTimer()
     segments_iter = iter_segments(video, spec)
