@@ -20,13 +20,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-
-def _labels(path: Path, w: int, h: int) -> np.ndarray:
-    rows = [list(map(float, line.split()[1:])) for line in path.read_text().splitlines() if line.strip()]
-    if not rows:
-        return np.zeros((0, 4))
-    cx, cy, bw, bh = np.array(rows).T
-    return np.stack([(cx - bw / 2) * w, (cy - bh / 2) * h, (cx + bw / 2) * w, (cy + bh / 2) * h], axis=1)
+from windcam.detect.dataset import read_labels, write_labels
 
 
 def _closeup(img: np.ndarray, boxes: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -57,12 +51,6 @@ def _haze(img: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return np.clip((f * (1 - a) + a) * 255, 0, 255).astype(np.uint8)
 
 
-def _write_labels(path: Path, boxes: np.ndarray, w: int, h: int) -> None:
-    lines = [f"0 {(a + c) / 2 / w:.6f} {(b + d) / 2 / h:.6f} {(c - a) / w:.6f} {(d - b) / h:.6f}"
-             for a, b, c, d in boxes]
-    path.write_text("\n".join(lines) + ("\n" if lines else ""))
-
-
 def main(out: Path, exports: list[Path], shares: list[float], seed: int = 0) -> None:
     rng = np.random.default_rng(seed)
     (out / "images" / "closeup").mkdir(parents=True, exist_ok=True)
@@ -73,13 +61,13 @@ def main(out: Path, exports: list[Path], shares: list[float], seed: int = 0) -> 
             if rng.random() >= share:
                 continue
             img = cv2.imread(str(p))
-            boxes = _labels(exp / "labels" / "train" / f"{p.stem}.txt", img.shape[1], img.shape[0])
+            boxes = read_labels(exp / "labels" / "train" / f"{p.stem}.txt", img.shape[1], img.shape[0])
             if not len(boxes):
                 continue
             crop, cboxes = _closeup(img, boxes, rng)
             stem = f"{exp.name}_{p.stem}"
             cv2.imwrite(str(out / "images" / "closeup" / f"{stem}.jpg"), crop, [cv2.IMWRITE_JPEG_QUALITY, 90])
-            _write_labels(out / "labels" / "closeup" / f"{stem}.txt", cboxes, 640, 480)
+            write_labels(out / "labels" / "closeup" / f"{stem}.txt", cboxes, 640, 480)
             n += 1
     train = [str((e / "images" / "train").resolve()) for e in exports] + [str((out / "images" / "closeup").resolve())]
     val = [str((e / "images" / "val").resolve()) for e in exports]

@@ -7,7 +7,10 @@ import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, Optional
 
+import typer
 from rich.console import Console
 
 from windcam.errors import ConfigError, WindcamError
@@ -98,3 +101,9 @@ def progress_display(title: str, *, transient: bool = False, line_every_s: float
             bars.update(tasks[u.task], completed=u.done, total=u.total, description=desc)
 
         yield show
+
+
+#: The options of a command that scores its estimates against a weather station.
+StationOption = Annotated[Optional[list[Path]], typer.Option(
+    "--station", help="Station file(s), repeat the option per file: labels, metrics and plots against them.")]
+LstOffsetOption = Annotated[Optional[float], typer.Option("--lst-offset", help="LST offset of the station files, h.")]

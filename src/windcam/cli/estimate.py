@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from windcam.cli._common import console, progress_display
+from windcam.cli._common import LstOffsetOption, StationOption, console, progress_display
 from windcam.errors import ConfigError
 
 
@@ -25,10 +25,8 @@ def estimate(
     camera: Annotated[Optional[str], typer.Option("--camera", help="auto | fixed | moving.")] = None,
     start_utc: Annotated[Optional[str], typer.Option("--start-utc", help="Start of the (single) video, "
                                                                           "ISO-8601 UTC.")] = None,
-    station: Annotated[Optional[list[Path]], typer.Option("--station", help="Station file(s): labels, "
-                                                                           "metrics, scatter.")] = None,
-    lst_offset: Annotated[Optional[float], typer.Option("--lst-offset", help="LST offset of the station "
-                                                                             "files, h.")] = None,
+    station: StationOption = None,
+    lst_offset: LstOffsetOption = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="EstimateConfig YAML.")] = None,
     no_video: Annotated[bool, typer.Option("--no-video", help="Skip annotated.mp4.")] = False,
 ) -> None:

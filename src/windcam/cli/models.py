@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from windcam.cli._common import console, progress_display
+from windcam.cli._common import LstOffsetOption, StationOption, console, progress_display
 from windcam.errors import ConfigError
 
 
@@ -98,10 +98,8 @@ def predict(
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder for predictions.csv / .png.")],
     start_utc: Annotated[Optional[str], typer.Option("--start-utc", help="Video start, ISO-8601 UTC "
                                                                           "(default: from its name).")] = None,
-    station: Annotated[Optional[list[Path]], typer.Option("--station", help="Station file(s): add labels "
-                                                                           "and metrics.")] = None,
-    lst_offset: Annotated[Optional[float], typer.Option("--lst-offset", help="LST offset of the station "
-                                                                             "files, h.")] = None,
+    station: StationOption = None,
+    lst_offset: LstOffsetOption = None,
     backend: Annotated[str, typer.Option("--backend", help="torch | onnx.")] = "torch",
     crop: Annotated[Optional[str], typer.Option("--crop", help="x1,y1,x2,y2 crop in this video "
                                                                 "(default: the checkpoint's).")] = None,

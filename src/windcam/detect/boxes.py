@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-__all__ = ["Letterbox", "iou_matrix", "letterbox", "nms", "rect_shape"]
+__all__ = ["Letterbox", "batches_by_size", "iou_matrix", "letterbox", "nms", "rect_shape"]
 
 #: Grey used by Ultralytics to pad letterboxed inputs (so both backends see the same pixels).
 PAD_VALUE = 114
@@ -98,3 +98,16 @@ def nms(xyxy: np.ndarray, scores: np.ndarray, *, iou_threshold: float, score_thr
     keep = cv2.dnn.NMSBoxes(xywh.tolist(), scores.tolist(), score_threshold, iou_threshold, top_k=max_det)
     keep = np.asarray(keep, np.int64).reshape(-1)
     return keep[np.argsort(-scores[keep], kind="stable")][:max_det]
+
+
+def batches_by_size(frames: list[np.ndarray], size: int) -> list[list[np.ndarray]]:
+    """Consecutive runs of same-sized frames, at most ``size`` each: one network input shape
+    per batch (Ultralytics would letterbox a mixed batch to a square, so a frame's boxes
+    would depend on its neighbours)."""
+    out: list[list[np.ndarray]] = []
+    for f in frames:
+        if out and len(out[-1]) < size and out[-1][0].shape == f.shape:
+            out[-1].append(f)
+        else:
+            out.append([f])
+    return out

@@ -10,17 +10,36 @@ import yaml
 
 from windcam.errors import DetectorError
 
-__all__ = ["IMAGE_SUFFIXES", "LabelledImage", "label_path", "read_labels", "read_split", "write_labels"]
+__all__ = ["IMAGE_SUFFIXES", "LabelledImage", "label_path", "read_labels", "read_normalized", "read_split",
+           "write_labels"]
 
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".webp")
 
 
 @dataclass(frozen=True)
 class LabelledImage:
-    """One annotated frame: its file and true boxes (m, 4) xyxy in pixels."""
+    """One annotated frame: its file and its true boxes as YOLO stores them, (m, 4)
+    ``cx, cy, w, h`` normalised to the image size."""
 
     image: Path
-    xyxy: np.ndarray
+    normalized: np.ndarray
+
+    def boxes(self, width: int, height: int) -> np.ndarray:
+        """The true boxes (m, 4) xyxy in pixels (float64) of a ``width`` × ``height`` image."""
+        cx, cy, w, h = self.normalized.T
+        return np.stack([(cx - w / 2) * width, (cy - h / 2) * height, (cx + w / 2) * width, (cy + h / 2) * height],
+                        axis=1).reshape(-1, 4)
+
+    @property
+    def xyxy(self) -> np.ndarray:
+        """The true boxes in pixels (decodes the image for its size; :meth:`boxes` when it is
+        already decoded)."""
+        import cv2
+
+        img = cv2.imread(str(self.image))
+        if img is None:
+            raise DetectorError(f"image {self.image} cannot be decoded")
+        return self.boxes(img.shape[1], img.shape[0])
 
 
 def label_path(image: Path) -> Path:
@@ -33,10 +52,10 @@ def label_path(image: Path) -> Path:
     return Path(*parts).with_suffix(".txt")
 
 
-def read_labels(path: Path, width: int, height: int) -> np.ndarray:
-    """YOLO label lines ``class cx cy w h`` (normalised) → boxes (m, 4) xyxy in pixels."""
+def read_normalized(path: Path) -> np.ndarray:
+    """YOLO label lines ``class cx cy w h`` → (m, 4) normalised ``cx, cy, w, h`` (none if no file)."""
     if not path.is_file():
-        return np.zeros((0, 4), np.float32)
+        return np.zeros((0, 4))
     rows = []
     for k, line in enumerate(path.read_text().splitlines(), 1):
         if not line.strip():
@@ -49,11 +68,12 @@ def read_labels(path: Path, width: int, height: int) -> np.ndarray:
         if len(values) != 5 or not all(0 <= v <= 1 for v in values[1:]):
             raise DetectorError(f"{path}:{k}: expected 'class cx cy w h' with coordinates in [0, 1], got {line!r}")
         rows.append(values[1:])
-    if not rows:
-        return np.zeros((0, 4), np.float32)
-    cx, cy, w, h = np.array(rows, np.float64).T
-    return np.stack([(cx - w / 2) * width, (cy - h / 2) * height, (cx + w / 2) * width, (cy + h / 2) * height],
-                    axis=1).astype(np.float32)
+    return np.array(rows, np.float64).reshape(-1, 4)
+
+
+def read_labels(path: Path, width: int, height: int) -> np.ndarray:
+    """YOLO label lines → boxes (m, 4) xyxy in pixels of a ``width`` × ``height`` image."""
+    return LabelledImage(path, read_normalized(path)).boxes(width, height)
 
 
 def write_labels(path: Path, xyxy: np.ndarray, width: int, height: int) -> None:
@@ -79,9 +99,8 @@ def _split_dirs(data_yaml: Path, split: str) -> list[Path]:
 
 
 def read_split(data_yaml: str | Path, split: str = "val") -> list[LabelledImage]:
-    """Every image of one split of an Ultralytics dataset, with its true boxes."""
-    import cv2
-
+    """Every image of one split of an Ultralytics dataset, with its true boxes (label files
+    only are read here; images are decoded by whoever needs their pixels)."""
     data_yaml = Path(data_yaml)
     if not data_yaml.is_file():
         raise DetectorError(f"detector dataset {data_yaml} does not exist")
@@ -90,15 +109,7 @@ def read_split(data_yaml: str | Path, split: str = "val") -> list[LabelledImage]
         if not folder.is_dir():
             raise DetectorError(f"{data_yaml}: {split} folder {folder} does not exist")
         for image in sorted(p for p in folder.rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES):
-            h, w = _image_size(image, cv2)
-            out.append(LabelledImage(image, read_labels(label_path(image), w, h)))
+            out.append(LabelledImage(image, read_normalized(label_path(image))))
     if not out:
         raise DetectorError(f"{data_yaml}: the {split} split holds no images")
     return out
-
-
-def _image_size(image: Path, cv2) -> tuple[int, int]:
-    img = cv2.imread(str(image))
-    if img is None:
-        raise DetectorError(f"image {image} cannot be decoded")
-    return img.shape[:2]

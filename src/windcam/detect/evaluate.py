@@ -9,6 +9,7 @@ import cv2
 from windcam.detect import Backend, DetectConfig, open_detector
 from windcam.detect.dataset import read_split
 from windcam.detect.metrics import detection_metrics
+from windcam.errors import DetectorError
 from windcam.progress import Progress, ProgressUpdate
 
 __all__ = ["EVAL_CONF", "evaluate_detector"]
@@ -24,12 +25,17 @@ def evaluate_detector(weights: str | Path, data_yaml: str | Path, *, split: str 
     cfg = cfg or DetectConfig()
     detector = open_detector(weights, backend=backend, cfg=cfg.model_copy(update={"conf_threshold": EVAL_CONF}))
     items = read_split(data_yaml, split)
-    preds = []
+    preds, truths = [], []
     for i in range(0, len(items), cfg.batch):
         chunk = items[i:i + cfg.batch]
-        preds.extend(detector.detect([cv2.imread(str(it.image)) for it in chunk]))
+        images = [cv2.imread(str(it.image)) for it in chunk]
+        for it, img in zip(chunk, images, strict=True):
+            if img is None:
+                raise DetectorError(f"image {it.image} cannot be decoded")
+            truths.append(it.boxes(img.shape[1], img.shape[0]))
+        preds.extend(detector.detect(images))
         if progress:
             progress(ProgressUpdate("overall", min(i + cfg.batch, len(items)), len(items)))
-    metrics = detection_metrics(preds, [it.xyxy for it in items], conf_threshold=cfg.conf_threshold)
+    metrics = detection_metrics(preds, truths, conf_threshold=cfg.conf_threshold)
     return {**metrics, "detector": str(weights), "backend": detector.name, "split": split,
             "data": str(data_yaml), "imgsz": getattr(detector, "imgsz", None), "conf_threshold": cfg.conf_threshold}

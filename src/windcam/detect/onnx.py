@@ -13,7 +13,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from windcam.detect.boxes import Letterbox, letterbox, nms, rect_shape
+from windcam.detect.boxes import Letterbox, batches_by_size, letterbox, nms, rect_shape
 from windcam.detect.config import DetectConfig
 from windcam.detect.detections import Detections
 from windcam.errors import DetectorError
@@ -101,15 +101,12 @@ class OnnxDetector:
     def detect(self, frames: list[np.ndarray]) -> list[Detections]:
         """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR."""
         out: list[Detections] = []
-        step = self.cfg.batch if self.dynamic_batch else 1
-        for i in range(0, len(frames), step):
-            out.extend(self._detect_batch(frames[i:i + step]))
+        for batch in batches_by_size(frames, self.cfg.batch if self.dynamic_batch else 1):
+            out.extend(self._detect_batch(batch))
         return out
 
     def _detect_batch(self, frames: list[np.ndarray]) -> list[Detections]:
-        shapes = {f.shape[:2] for f in frames}
-        if len(shapes) > 1:  # one network call per input size
-            return [d for f in frames for d in self._detect_batch([f])]
+        """One network call on frames of one size."""
         h0, w0 = frames[0].shape[:2]
         shape = self.input_shape(h0, w0)
         boxed: list[tuple[np.ndarray, Letterbox]] = [letterbox(f, shape) for f in frames]

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from windcam.detect.boxes import batches_by_size
 from windcam.detect.config import DetectConfig
 from windcam.detect.detections import Detections
 from windcam.errors import DetectorError
@@ -68,7 +69,7 @@ class YoloDetector:
         """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR."""
         out: list[Detections] = []
         c = self.cfg
-        for batch in _batches(frames, c.batch):
+        for batch in batches_by_size(frames, c.batch):
             results = self.model.predict(batch, imgsz=self.imgsz, conf=c.conf_threshold, iou=c.iou_threshold,
                                          max_det=c.max_det, rect=c.rect, device=self.device, verbose=False,
                                          half=False)
@@ -76,18 +77,6 @@ class YoloDetector:
                 boxes = r.boxes
                 out.append(Detections(boxes.xyxy.cpu().numpy(), boxes.conf.cpu().numpy()))
         return out
-
-
-def _batches(frames: list[np.ndarray], size: int) -> list[list[np.ndarray]]:
-    """Consecutive runs of same-sized frames, at most ``size`` each: Ultralytics letterboxes a
-    batch of mixed sizes to a square, so a frame's boxes would depend on its neighbours."""
-    out: list[list[np.ndarray]] = []
-    for f in frames:
-        if out and len(out[-1]) < size and out[-1][0].shape == f.shape:
-            out[-1].append(f)
-        else:
-            out.append([f])
-    return out
 
 
 def _device(device: str) -> str:

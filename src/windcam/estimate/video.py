@@ -162,10 +162,12 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
     meta = {"video": str(video), "model": str(model), "detector": str(detector), "fusion": cfg.fusion,
             "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames}
+    by_segment: dict[int, list[dict]] = {}
+    for t in tree_rows:
+        by_segment.setdefault(t["segment"], []).append(t)
     write_json_atomic(out / "segments.json", _finite({
         **meta, "metrics": metrics,
-        "segments": [{**r, "trees": [t for t in tree_rows if t["segment"] == r["segment"]]}
-                     for r in segments.to_dict("records")]}))
+        "segments": [{**r, "trees": by_segment.get(r["segment"], [])} for r in segments.to_dict("records")]}))
     with timer("write"):
         _report(out, meta, segments, trees, metrics)
     logger.info("stage seconds: %s", {k: round(v, 2) for k, v in timer.seconds.items()})
@@ -174,25 +176,16 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
 
 def _with_station(segments: pd.DataFrame, station: list[str], start: pd.Timestamp | None, clip_s: float,
                   lst_offset_h: float | None) -> tuple[pd.DataFrame, dict]:
-    """Station labels at each segment's middle, and the regression metrics of the fused
-    estimates against them (bootstrap over days, or blocks of segments)."""
+    """Station labels at each segment's middle, and the fused estimates scored against them."""
     from windcam.clips.labels import BINS_KMH
-    from windcam.evaluate.metrics import block_groups, regression_report
-    from windcam.weather.readers import read_station_files
+    from windcam.evaluate.station import score_against_station
 
-    if start is None:
-        raise VideoError("labels from a station need the video's start time (start_utc)", settings=("start_utc",))
-    series = read_station_files(station, lst_offset_h=lst_offset_h)
-    mid = start + pd.to_timedelta(segments["t_start_s"].to_numpy() + clip_s / 2, unit="s")
-    label = series.at(mid.tz_localize(None).to_numpy().astype("datetime64[ns]"))
-    segments = segments.assign(station_wind_kmh=np.round(label, 3))
-    ok = np.isfinite(label) & np.isfinite(segments["wind_kmh"].to_numpy())
-    if not ok.any():
-        raise VideoError("the station series does not cover any segment with an estimate")
-    groups, how = block_groups(mid.strftime("%Y-%m-%d").to_numpy()[ok])
-    report = regression_report(label[ok], segments["wind_kmh"].to_numpy()[ok], groups,
-                               train_mean_kmh=float(np.mean(label[ok])), bins_kmh=BINS_KMH, n_boot=1000)
-    return segments, {"segments": int(ok.sum()), "resampling": how, "regression": report,
+    score = score_against_station(start, segments["t_start_s"].to_numpy() + clip_s / 2,
+                                  segments["wind_kmh"].to_numpy(), station, lst_offset_h=lst_offset_h,
+                                  bins_kmh=BINS_KMH, span="any segment with an estimate")
+    segments = segments.assign(station_wind_kmh=np.round(score.label_kmh, 3))
+    return segments, {"segments": int(score.ok.sum()), "resampling": score.resampling,
+                      "regression": score.regression,
                       "baseline_note": "baseline = the station's own mean over these segments"}
 
 

@@ -114,23 +114,14 @@ def predict_video(checkpoint: str | Path, video: str | Path, out: str | Path, *,
 
 def _with_station(table: pd.DataFrame, h: dict[str, Any], station: list[str], start: pd.Timestamp | None,
                   lst_offset_h: float | None) -> tuple[pd.DataFrame, dict[str, Any]]:
-    from windcam.evaluate.metrics import block_groups, regression_report
-    from windcam.weather.readers import read_station_files
+    from windcam.evaluate.station import score_against_station
 
-    if start is None:
-        raise VideoError("labels from a station need the video's start time (start_utc)", settings=("start_utc",))
-    series = read_station_files(station, lst_offset_h=lst_offset_h)
-    times = (start + pd.to_timedelta(table["t_mid_s"].to_numpy(), unit="s")).tz_localize(None).to_numpy()
-    label = series.at(times.astype("datetime64[ns]"))
-    table = table.assign(station_wind_kmh=np.round(label, 3))
-    ok = np.isfinite(label)
-    if not ok.any():
-        raise VideoError("the station series does not cover the video's time span")
-    groups, how = block_groups(np.zeros(int(ok.sum())))
     bins = tuple(h["bins_kmh"])
-    metrics: dict[str, Any] = {"clips": int(ok.sum()), "resampling": how}
-    metrics["regression"] = regression_report(label[ok], table["wind_kmh"].to_numpy()[ok], groups,
-                                              train_mean_kmh=float(np.mean(label[ok])), bins_kmh=bins, n_boot=1000)
+    score = score_against_station(start, table["t_mid_s"].to_numpy(), table["wind_kmh"].to_numpy(), station,
+                                  lst_offset_h=lst_offset_h, bins_kmh=bins)
+    label, ok = score.label_kmh, score.ok
+    table = table.assign(station_wind_kmh=np.round(label, 3))
+    metrics: dict[str, Any] = {"clips": int(ok.sum()), "resampling": score.resampling, "regression": score.regression}
     metrics["regression"]["baseline_note"] = "baseline = the video's own station mean (not a training mean)"
     if h["task"] == "classification":
         metrics["accuracy"] = float((table["class_id"].to_numpy()[ok] == class_ids(label[ok], bins)).mean())
