@@ -195,7 +195,37 @@ CASES: list[Case] = [
     Case("detection", "a detections file for `track` that is not MOT text",
          lambda d: ["track", str(_write(d, "det.txt", "frame x y\n1 2 3\n")), "--out", "t.txt"], 1,
          "expected MOT rows", ("t.txt",)),
+    # ---- estimate (issue #12): a reason per segment, or one clear error
+    Case("estimate", "a corrupt video", lambda d: ["estimate", str(_write(d, "20240601T120000Z.mp4", "not a video")),
+                                                   "--out", "e"], 1, "20240601T120000Z.mp4", ("e/segments.csv",)),
+    Case("estimate", "a video shorter than one 2.7 s segment",
+         lambda d: ["estimate", str(_short_video(d)), "--out", "e"], 1, "shorter than one 2.7 s segment",
+         ("e/segments.csv", "e/annotated.mp4")),
+    Case("estimate", "no tree in view (a clear sky)", lambda d: ["estimate", str(_sky_video(d)), "--out", "e"], 0,
+         "0 with an estimate"),
+    Case("estimate", "a motion model that does not exist",
+         lambda d: ["estimate", str(TREE), "--model", "motion.onnx", "--out", "e"], 1, "motion.onnx does not exist",
+         ("e",)),
 ]
+
+
+def _plain_video(path: Path, seconds: float, bgr: tuple[int, int, int]) -> Path:
+    import numpy as np
+
+    from windcam.video.writer import VideoWriter
+
+    with VideoWriter(path, width=160, height=96, fps=10) as w:
+        for _ in range(round(seconds * 10)):
+            w.write(np.full((96, 160, 3), bgr, np.uint8), bgr=True)
+    return path
+
+
+def _short_video(folder: Path) -> Path:
+    return _plain_video(folder / "20240601T120000Z.mp4", 1.2, (60, 120, 60))
+
+
+def _sky_video(folder: Path) -> Path:
+    return _plain_video(folder / "20240601T120000Z.mp4", 6.0, (230, 180, 150))
 
 
 def _run(folder: Path, args: list[str]) -> subprocess.CompletedProcess:

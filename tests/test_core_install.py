@@ -89,3 +89,24 @@ def test_shipped_detector_runs_without_torch(tmp_path):
     assert "code 0" in proc.stdout and "torch imported False" in proc.stdout
     rows = (tmp_path / "d" / "detections.txt").read_text().splitlines()
     assert len(rows) >= 61  # the tree in at least 90 % of the 68 frames
+
+
+def test_main_job_runs_on_the_shipped_example_without_torch(tmp_path):
+    """README command 1: ``windcam estimate`` with no video runs the whole pipeline on the
+    shipped example (shipped detector and motion-cnn on ONNX Runtime, its station file)."""
+    import pandas as pd
+
+    out = tmp_path / "e"
+    proc = run_blocked(f"""
+        from windcam.cli import main
+        print("code", main(["estimate", "--out", {str(out)!r}]))
+        print("torch imported", any(m.split(".")[0] in ("torch", "ultralytics") for m in sys.modules))
+        """)
+    assert proc.returncode == 0, proc.stderr
+    assert "code 0" in proc.stdout and "torch imported False" in proc.stdout
+    for name in ("segments.csv", "trees.csv", "segments.json", "annotated.mp4", "report.html", "series.png",
+                 "scatter.png"):
+        assert (out / name).stat().st_size > 0, name
+    seg = pd.read_csv(out / "segments.csv")
+    assert len(seg) == 11 and (seg["n_trees"] >= 1).all()
+    assert seg["station_wind_kmh"].between(1, 100).all() and seg["wind_kmh"].between(0, 150).all()

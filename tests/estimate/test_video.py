@@ -57,3 +57,31 @@ def test_too_short_or_corrupt_video_is_one_clear_error(tiny_motion_model, tmp_pa
     bad.write_bytes(b"\x00\x00\x00\x18ftypmp42" + bytes(200))
     with pytest.raises(VideoError):
         estimate_video(bad, tmp_path / "b", model=tiny_motion_model, detector="vegetation", backend="torch")
+
+
+def test_several_videos_on_dask_workers_match_one_process(tiny_motion_model, phase2_video, tmp_path):
+    import shutil
+
+    from windcam.estimate.video import estimate_videos
+
+    videos = [phase2_video, tmp_path / f"{phase2_video.stem}_copy.mp4"]
+    shutil.copy(phase2_video, videos[1])
+    kw = {"model": tiny_motion_model, "detector": "vegetation", "backend": "torch", "annotate": False}
+    local = estimate_videos(videos, tmp_path / "local", **kw)
+    spread = estimate_videos(videos, tmp_path / "dask", workers=2, **kw)
+    assert [r.out.name for r in spread] == [v.stem for v in videos]
+    for a, b in zip(local, spread, strict=True):
+        pd.testing.assert_frame_equal(a.segments, b.segments)
+        assert (b.out / "segments.csv").read_text() == (a.out / "segments.csv").read_text()
+
+
+def test_videos_with_the_same_name_are_refused(tiny_motion_model, phase2_video, tmp_path):
+    import shutil
+
+    from windcam.errors import VideoError
+    from windcam.estimate.video import estimate_videos
+
+    (tmp_path / "b").mkdir()
+    other = shutil.copy(phase2_video, tmp_path / "b" / phase2_video.name)
+    with pytest.raises(VideoError, match="share a file name"):
+        estimate_videos([phase2_video, other], tmp_path / "o", model=tiny_motion_model, detector="vegetation")

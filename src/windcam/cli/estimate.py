@@ -12,11 +12,16 @@ from windcam.errors import ConfigError
 
 
 def estimate(
-    videos: Annotated[list[Path], typer.Argument(help="Videos (UTC start in the name, or --start-utc).")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Output folder (one sub-folder per video when "
                                                           "several).")],
-    model: Annotated[Path, typer.Option("--model", help="A motion-cnn regression checkpoint (.safetensors) or "
-                                                        "its .onnx.")],
+    videos: Annotated[Optional[list[Path]], typer.Argument(help="Videos (UTC start in the name, or --start-utc); "
+                                                              "none: the shipped example in examples/phase2 "
+                                                              "with its station file.")] = None,
+    model: Annotated[str, typer.Option("--model", help="default (the shipped motion-cnn) | default-grey (its "
+                                                       "grey-only twin) | a regression checkpoint "
+                                                       "(.safetensors) or its .onnx.")] = "default",
+    model_backend: Annotated[str, typer.Option("--model-backend", help="auto | torch | onnx (auto: ONNX Runtime "
+                                                                       "for .onnx and shipped models).")] = "auto",
     detector: Annotated[str, typer.Option("--detector", help="default | vegetation | a .pt / .onnx file.")] = (
         "default"),
     detector_backend: Annotated[str, typer.Option("--detector-backend", help="auto | yolo | onnx.")] = "auto",
@@ -29,28 +34,54 @@ def estimate(
     lst_offset: LstOffsetOption = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="EstimateConfig YAML.")] = None,
     no_video: Annotated[bool, typer.Option("--no-video", help="Skip annotated.mp4.")] = False,
+    workers: Annotated[Optional[int], typer.Option("--workers", min=1,
+                                                   help="Local Dask workers, one video each.")] = None,
+    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Running Dask scheduler address.")] = None,
 ) -> None:
     """Detect crowns, track them, estimate each tree's wind and fuse them (Algorithm 4.1)."""
     from windcam.config import load_config
     from windcam.estimate.config import EstimateConfig
-    from windcam.estimate.video import estimate_video
+    from windcam.estimate.video import estimate_videos
 
     cfg = load_config(config, EstimateConfig) if config else EstimateConfig()
     update = {k: v for k, v in {"fusion": fusion, "c_min": c_min, "camera": camera}.items() if v is not None}
     if update:
         cfg = EstimateConfig.model_validate({**cfg.model_dump(), **update})
+    if not videos:
+        videos, station = _example(station)
     if start_utc is not None and len(videos) != 1:
         raise ConfigError("--start-utc applies to one video; name the others by their start time")
-    backend = "onnx" if model.suffix == ".onnx" else "torch"
-    for video in videos:
-        target = out if len(videos) == 1 else out / video.stem
-        with progress_display(video.name, transient=True) as progress:
-            result = estimate_video(video, target, model=model, detector=detector, detector_backend=detector_backend,
-                                    backend=backend, cfg=cfg, start_utc=start_utc, annotate=not no_video,
-                                    station=[str(p) for p in station] if station else None,
-                                    lst_offset_h=lst_offset, progress=progress)
+    label = videos[0].name if len(videos) == 1 else f"{len(videos)} videos"
+    with progress_display(label, transient=True) as progress:
+        results = estimate_videos(
+            list(videos), out, workers=workers, scheduler=scheduler, progress=progress, model=model,
+            detector=detector, detector_backend=detector_backend, backend=model_backend, cfg=cfg, start_utc=start_utc,
+            annotate=not no_video, station=[str(p) for p in station] if station else None, lst_offset_h=lst_offset)
+    for result in results:
         s = result.segments
         ok = s["n_trees"] > 0
-        console.print(f"{video.name}: {len(s)} segments, {int(ok.sum())} with an estimate"
+        console.print(f"{result.video.name}: {len(s)} segments, {int(ok.sum())} with an estimate"
                       + (f", wind {s.loc[ok, 'wind_kmh'].mean():.1f} km/h mean" if ok.any() else "")
-                      + f"; {target / 'segments.csv'}")
+                      + "".join(f" ({reason}: {n})" for reason, n in s.loc[~ok, "reason"].value_counts().items())
+                      + _station_line(result.metrics) + f"; {result.out / 'segments.csv'}")
+
+
+def _example(station: list[Path] | None) -> tuple[list[Path], list[Path]]:
+    """The shipped example (a simulated phase2 drive and its station file) of a clone."""
+    import windcam
+
+    folder = Path(windcam.__file__).resolve().parents[2] / "examples" / "phase2"
+    videos = sorted(folder.glob("*.mp4"))
+    if not videos:
+        raise ConfigError(f"no VIDEO given and the shipped example {folder} is not here (it comes with a clone of "
+                          "the repository); name a video")
+    console.print(f"no VIDEO given: the shipped example {videos[0].name} with its station file")
+    return videos, station or sorted(folder.glob("en_climate_hourly_*.csv"))
+
+
+def _station_line(metrics: dict | None) -> str:
+    if not metrics:
+        return ""
+    mae = metrics["regression"]["mae_kmh"]
+    return (f"; vs station MAE {mae['value']:.1f} km/h (95 % {mae['ci95_low']:.1f}-{mae['ci95_high']:.1f}) over "
+            f"{metrics['segments']} segments")

@@ -13,7 +13,6 @@ result is byte-identical to an uninterrupted build.
 from __future__ import annotations
 
 import collections
-import contextlib
 import dataclasses
 import glob
 import hashlib
@@ -23,7 +22,7 @@ import math
 import os
 import shutil
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,11 +32,12 @@ import pandas as pd
 import yaml
 
 from windcam import __version__
+from windcam._dask import dask_client
 from windcam._io import atomic_path, write_bytes_atomic, write_json_atomic, write_text_atomic
 from windcam.clips import SPLITS, ClipAssembler, ClipWindow, bin_names, class_ids, split_days
 from windcam.clips.stream import iter_clips
 from windcam.dataset.config import DatasetConfig
-from windcam.errors import ConfigError, DatasetError, VideoError
+from windcam.errors import DatasetError, VideoError
 from windcam.features.quality import blur_variance, occlusion_fraction
 from windcam.features.transform import crop_box
 from windcam.progress import Progress, ProgressUpdate
@@ -351,7 +351,7 @@ def _build(cfg: DatasetConfig, out: str | Path, *, base_dir: str | Path, cfg_tex
     errors: list[str] = []
     jobs = _plan_jobs(cfg, videos, base, strict, errors)
     work = out / ".work"
-    with _executor(workers, scheduler) as client:
+    with dask_client(workers, scheduler, error=DatasetError, what="build") as client:
         fresh = not out.exists()
         work.mkdir(parents=True, exist_ok=True)
         write_bytes_atomic(work / "build.json", json.dumps({"config_sha256": digest}).encode())
@@ -390,48 +390,6 @@ def _run_local(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, wor
         results.append(r)
         report(r)
     return results
-
-
-#: Seconds to wait for a Dask scheduler given by address.
-SCHEDULER_TIMEOUT_S = 10.0
-
-
-@contextlib.contextmanager
-def _executor(workers: int | None, scheduler: str | None) -> Iterator[object | None]:
-    """A Dask client (local cluster of ``workers``, or the scheduler at ``scheduler``), or
-    None to build in this process. An unreachable scheduler is a DatasetError within
-    :data:`SCHEDULER_TIMEOUT_S`."""
-    if workers is not None and workers < 1:
-        raise ConfigError(f"workers = {workers}: give at least 1 worker (workers), or none to build in one process",
-                          settings=("workers",))
-    if not workers and not scheduler:
-        yield None
-        return
-    from dask.distributed import Client, LocalCluster
-
-    if logging.getLogger().getEffectiveLevel() > logging.INFO:  # Dask's INFO chatter only with -v
-        for name in ("distributed", "distributed.scheduler", "distributed.nanny", "distributed.worker",
-                     "distributed.core", "distributed.http.proxy"):
-            logging.getLogger(name).setLevel(logging.WARNING)
-    cluster = None
-    try:
-        if scheduler:
-            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
-        else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=logging.WARNING)
-            client = Client(cluster)
-    except (OSError, TimeoutError, ValueError) as exc:
-        if cluster is not None:
-            cluster.close()
-        raise DatasetError(f"cannot reach the Dask scheduler at {scheduler} (scheduler; {type(exc).__name__}: {exc})",
-                           settings=("scheduler",)) from None
-    try:
-        yield client
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _run_dask(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path, client: object,

@@ -13,18 +13,17 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import cv2
 import numpy as np
 import pandas as pd
 
 from windcam._io import write_json_atomic, write_text_atomic
 from windcam.clips.spec import ClipSpec
 from windcam.detect import open_detector
-from windcam.detect.draw import GREEN_BGR
 from windcam.errors import VideoError
 from windcam.estimate.config import EstimateConfig
+from windcam.estimate.preview import PreviewWriter
 from windcam.estimate.run import SegmentEstimate, StageTimer, check_motion_model, detect_segment, estimate_segment
-from windcam.estimate.segments import Segment, iter_segments, segment_spec
+from windcam.estimate.segments import iter_segments, segment_spec
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc_array
 from windcam.train.data import Norm
@@ -33,40 +32,20 @@ from windcam.video.reader import probe
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["EstimateResult", "estimate_video"]
+__all__ = ["EstimateResult", "estimate_video", "estimate_videos"]
 
 
 @dataclass(frozen=True)
 class EstimateResult:
     """What ``estimate_video`` wrote, and its wall time per stage (s): decode, detect, track,
-    crop, flow, cnn, write."""
+    crop, flow, cnn, write; with a station, the scores of ``segments.json`` (``metrics``)."""
 
+    video: Path
     out: Path
     segments: pd.DataFrame
     trees: pd.DataFrame
     seconds: dict[str, float]
-
-
-def _draw(seg: Segment, est: SegmentEstimate, k: int) -> np.ndarray:
-    img = seg.bgr[k].copy()
-    h, w = img.shape[:2]
-    thick = max(1, round(h / 360))
-    scale = max(0.4, h / 1080 * 0.8)
-    for tree in est.trees:
-        x1, y1, x2, y2 = (int(v) for v in est.windows[tree.track_id][k])
-        colour = GREEN_BGR if tree.used else (160, 160, 160)
-        cv2.rectangle(img, (x1, y1), (x2, y2), colour, thick)
-        label = f"#{tree.track_id} {tree.confidence:.2f} {tree.wind_kmh:.1f} km/h"
-        cv2.putText(img, label, (x1 + 2, max(y1 - 4, 12)), cv2.FONT_HERSHEY_SIMPLEX, scale, colour, thick,
-                    cv2.LINE_AA)
-    f = est.fused
-    text = (f"{f.wind_kmh:.1f} km/h" + (f"  ({f.lo_kmh:.1f} - {f.hi_kmh:.1f})" if np.isfinite(f.lo_kmh) else "")
-            + f"  {f.n_trees} trees") if f.n_trees else f"no estimate: {est.reason}"
-    bar = int(28 * max(scale / 0.4, 1))
-    cv2.rectangle(img, (0, 0), (w, bar), (0, 0, 0), -1)
-    cv2.putText(img, text, (8, int(bar * 0.72)), cv2.FONT_HERSHEY_SIMPLEX, scale * 1.2, (255, 255, 255), thick,
-                cv2.LINE_AA)
-    return img
+    metrics: dict | None = None
 
 
 def _rows(est: SegmentEstimate, start) -> tuple[dict, list[dict]]:
@@ -94,17 +73,23 @@ def _finite(obj: object) -> object:
     return obj
 
 
-def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, detector: str | Path = "default",
-                   detector_backend: str = "auto", backend: str = "onnx", cfg: EstimateConfig | None = None,
+def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "default",
+                   detector: str | Path = "default", detector_backend: str = "auto", backend: str = "auto",
+                   cfg: EstimateConfig | None = None,
                    start_utc: str | None = None, annotate: bool = True, station: list[str] | None = None,
                    lst_offset_h: float | None = None, progress: Progress | None = None) -> EstimateResult:
-    """Estimate the wind of every segment of ``video``; write the outputs into ``out``."""
+    """Estimate the wind of every segment of ``video``; write the outputs into ``out``.
+
+    ``model`` is a shipped motion model (``default``, ``default-grey``) or a file, run on
+    ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`).
+    """
     from windcam.models.backend import open_backend
-    from windcam.video.writer import VideoWriter
+    from windcam.models.shipped import resolve_motion_model
 
     cfg = cfg or EstimateConfig()
     video, out = Path(video), Path(out)
     info = probe(video)
+    backend, model = resolve_motion_model(model, backend)  # type: ignore[arg-type]
     net = open_backend(model, backend=backend, threads=cfg.threads)
     check_motion_model(net.header, model)
     spec = segment_spec(ClipSpec(**net.header["clip"]))
@@ -117,9 +102,8 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
     out.mkdir(parents=True, exist_ok=True)
     writer = None
     if annotate:
-        w, h = info.width - info.width % 2, info.height - info.height % 2
-        writer = VideoWriter(out / "annotated.mp4", width=w, height=h, fps=spec.n_frames / spec.clip_s,
-                             preset="superfast", threads=cfg.threads)  # a preview: speed over size
+        writer = PreviewWriter(out / "annotated.mp4", frame_wh=(info.width, info.height),
+                               fps=spec.n_frames / spec.clip_s, threads=cfg.threads)
     seg_rows, tree_rows = [], []
     timer = StageTimer()
     segments_iter = iter_segments(video, spec)
@@ -136,9 +120,8 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
             seg_rows.append(row)
             tree_rows.extend(trees)
             if writer is not None:
-                with timer("write"):
-                    for k in range(len(seg.bgr)):
-                        writer.write(np.ascontiguousarray(_draw(seg, est, k)[: writer.height, : writer.width, ::-1]))
+                with timer("write"):  # waits only while the preview thread is two segments behind
+                    writer.put(seg, est)
             if progress is not None:
                 progress(ProgressUpdate("overall", len(seg_rows), total))
     except BaseException:
@@ -171,7 +154,39 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path, det
     with timer("write"):
         _report(out, meta, segments, trees, metrics)
     logger.info("stage seconds: %s", {k: round(v, 2) for k, v in timer.seconds.items()})
-    return EstimateResult(out, segments, trees, dict(timer.seconds))
+    return EstimateResult(video, out, segments, trees, dict(timer.seconds), metrics)
+
+
+def estimate_videos(videos: list[str | Path], out: str | Path, *, workers: int | None = None,
+                    scheduler: str | None = None, progress: Progress | None = None,
+                    **kwargs: object) -> list[EstimateResult]:
+    """:func:`estimate_video` on each video: one video writes into ``out``, several into
+    ``out/<video stem>``; with ``workers`` (a local Dask cluster) or ``scheduler`` (an
+    address) one task per video. ``progress`` gets each finished video (and, in this
+    process, each segment)."""
+    from windcam._dask import dask_client
+    from windcam.errors import WindcamError
+
+    out = Path(out)
+    paths = [Path(v) for v in videos]
+    targets = [out] if len(paths) == 1 else [out / p.stem for p in paths]
+    if len({t.name for t in targets}) < len(targets):
+        raise VideoError(f"several videos share a file name ({', '.join(sorted(p.name for p in paths))}); "
+                         "each needs its own output folder: run them separately")
+    with dask_client(workers, scheduler, error=WindcamError, what="estimate") as client:
+        if client is None:
+            return [estimate_video(p, t, progress=progress, **kwargs) for p, t in zip(paths, targets, strict=True)]
+        from dask.distributed import as_completed
+
+        futures = [client.submit(estimate_video, str(p), str(t), pure=False, **kwargs)  # type: ignore[attr-defined]
+                   for p, t in zip(paths, targets, strict=True)]
+        index = {f.key: i for i, f in enumerate(futures)}
+        results: list[EstimateResult | None] = [None] * len(futures)
+        for done, fut in enumerate(as_completed(futures), 1):
+            results[index[fut.key]] = fut.result()
+            if progress is not None:
+                progress(ProgressUpdate("videos", done, len(futures)))
+        return [r for r in results if r is not None]
 
 
 def _with_station(segments: pd.DataFrame, station: list[str], start: pd.Timestamp | None, clip_s: float,

@@ -61,11 +61,11 @@ class VideoWriter:
         self._rate = rate
         self.frames = 0
 
-    def write(self, rgb: np.ndarray) -> None:
-        """Append one RGB frame."""
+    def write(self, rgb: np.ndarray, *, bgr: bool = False) -> None:
+        """Append one RGB frame (BGR with ``bgr=True``, as OpenCV draws)."""
         if rgb.shape != (self.height, self.width, 3):
             raise VideoError(f"{self.path}: frame shape {rgb.shape}, expected {(self.height, self.width, 3)}")
-        yuv = cv2.cvtColor(rgb, cv2.COLOR_RGB2YUV_I420)
+        yuv = cv2.cvtColor(rgb, cv2.COLOR_BGR2YUV_I420 if bgr else cv2.COLOR_RGB2YUV_I420)
         frame = av.VideoFrame.from_ndarray(yuv, format="yuv420p")
         frame.pts = self.frames
         frame.time_base = 1 / self._rate

@@ -1,0 +1,15 @@
+# The phase2 evaluation of windcam estimate (docs/results.md): a fresh seed and days in
+# the second half of 2025 -- the shipped detector trained on 2024 campaigns (seed 901's
+# 2025 days were its held-out test) and the motion-cnn on 2024 phase1 sessions, so neither
+# saw these days. 8 crowns of mixed species, the constant-speed vehicle (6 m/s); the same days, seed and
+# station as phase2_fixed.yaml, so both are scored against the same wind.
+preset: phase2
+days: 12
+minutes: 1.0
+seed: 903
+width: 640
+height: 360
+fps: 30
+vehicle_speed_mps: 6
+start_date: 2025-07-01
+end_date: 2025-12-31

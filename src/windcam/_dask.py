@@ -1,0 +1,54 @@
+"""Scale-out over videos with Dask: a local cluster of worker processes, or a running
+scheduler (``dataset build`` and ``estimate``, one video per task)."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from collections.abc import Iterator
+
+from windcam.errors import ConfigError, WindcamError
+
+__all__ = ["SCHEDULER_TIMEOUT_S", "dask_client"]
+
+#: Seconds to wait for a Dask scheduler given by address.
+SCHEDULER_TIMEOUT_S = 10.0
+
+
+@contextlib.contextmanager
+def dask_client(workers: int | None, scheduler: str | None, *, error: type[WindcamError] = WindcamError,
+                what: str = "run") -> Iterator[object | None]:
+    """A Dask client (local cluster of ``workers``, or the scheduler at ``scheduler``), or
+    None to ``what`` in this process. An unreachable scheduler raises ``error`` within
+    :data:`SCHEDULER_TIMEOUT_S`."""
+    if workers is not None and workers < 1:
+        raise ConfigError(f"workers = {workers}: give at least 1 worker (workers), or none to {what} in one process",
+                          settings=("workers",))
+    if not workers and not scheduler:
+        yield None
+        return
+    from dask.distributed import Client, LocalCluster
+
+    if logging.getLogger().getEffectiveLevel() > logging.INFO:  # Dask's INFO chatter only with -v
+        for name in ("distributed", "distributed.scheduler", "distributed.nanny", "distributed.worker",
+                     "distributed.core", "distributed.http.proxy"):
+            logging.getLogger(name).setLevel(logging.WARNING)
+    cluster = None
+    try:
+        if scheduler:
+            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=None, silence_logs=logging.WARNING)
+            client = Client(cluster)
+    except (OSError, TimeoutError, ValueError) as exc:
+        if cluster is not None:
+            cluster.close()
+        raise error(f"cannot reach the Dask scheduler at {scheduler} (scheduler; {type(exc).__name__}: {exc})",
+                    settings=("scheduler",)) from None
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

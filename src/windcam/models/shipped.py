@@ -1,0 +1,47 @@
+"""The motion models shipped with windcam (package assets, see ``docs/models.md``).
+
+``default`` is the shipped ``motion-cnn`` (20 grey frames + flow channel → km/h), trained
+on simulator single-tree clips only, as the seed trained its motion model on Phase 1 data
+(§4.3.5); ``default-grey`` is its 20-channel twin without the flow channel, for the
+ablation of Table 5.4. Each ships as a ``.safetensors`` checkpoint (PyTorch) and its
+``.onnx`` export (ONNX Runtime, no torch needed).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from windcam.errors import CheckpointError
+
+__all__ = ["MOTION_ASSETS", "SHIPPED_MOTION", "resolve_motion_model"]
+
+#: Folder of the shipped motion models.
+MOTION_ASSETS = Path(__file__).resolve().parent.parent / "assets" / "motion"
+#: Shipped name → file stem in :data:`MOTION_ASSETS`.
+SHIPPED_MOTION = {"default": "motion-cnn", "default-grey": "motion-cnn-grey"}
+
+ModelBackend = Literal["auto", "torch", "onnx"]
+
+
+def resolve_motion_model(spec: str | Path, backend: ModelBackend = "auto") -> tuple[str, Path]:
+    """``(backend, path)`` for a motion model name or file.
+
+    A shipped name (``default``, ``default-grey``) or a path; ``auto`` picks ONNX Runtime
+    for an ``.onnx`` path and for shipped models (faster on CPU, no torch), PyTorch for a
+    checkpoint.
+    """
+    text = str(spec)
+    if text in SHIPPED_MOTION:
+        stem = MOTION_ASSETS / SHIPPED_MOTION[text]
+        chosen = "torch" if backend == "torch" else "onnx"
+        path = stem.with_suffix(".safetensors" if chosen == "torch" else ".onnx")
+        if not path.is_file():
+            raise CheckpointError(f"the shipped motion model {path} is missing from this installation")
+        return chosen, path
+    path = Path(text)
+    if backend == "auto":
+        return ("onnx" if path.suffix == ".onnx" else "torch"), path
+    if backend not in ("torch", "onnx"):
+        raise CheckpointError(f"model backend must be auto, torch or onnx, got {backend!r}", settings=("backend",))
+    return backend, path

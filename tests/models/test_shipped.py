@@ -1,0 +1,32 @@
+"""The shipped motion models (package assets): present, small, what their names say, and
+their ONNX and PyTorch forms agree."""
+
+import numpy as np
+import pytest
+
+from windcam.errors import CheckpointError
+from windcam.models.backend import open_backend
+from windcam.models.shipped import MOTION_ASSETS, SHIPPED_MOTION, resolve_motion_model
+
+
+@pytest.mark.parametrize(("name", "model", "channels"), [("default", "motion-cnn", 21),
+                                                          ("default-grey", "motion-cnn-grey", 20)])
+def test_shipped_motion_models(name, model, channels):
+    backend, onnx = resolve_motion_model(name)
+    assert backend == "onnx" and onnx == MOTION_ASSETS / f"{SHIPPED_MOTION[name]}.onnx"
+    _, ckpt = resolve_motion_model(name, "torch")
+    assert ckpt.suffix == ".safetensors"
+    assert onnx.stat().st_size + ckpt.stat().st_size <= 20e6
+    a, b = open_backend(ckpt, backend="torch", threads=1), open_backend(onnx, backend="onnx", threads=1)
+    assert a.header["model"] == b.header["model"] == model
+    assert a.header["in_channels"] == channels and a.header["task"] == "regression"
+    size = a.header["clip"]["out_size"]
+    x = np.random.default_rng(0).normal(size=(3, channels, size, size)).astype(np.float32)
+    np.testing.assert_allclose(np.asarray(a(x)).reshape(-1), np.asarray(b(x)).reshape(-1), atol=1e-3)
+
+
+def test_paths_and_unknown_backends():
+    assert resolve_motion_model("run/best.onnx") == ("onnx", resolve_motion_model("run/best.onnx")[1])
+    assert resolve_motion_model("run/best.safetensors")[0] == "torch"
+    with pytest.raises(CheckpointError, match="auto, torch or onnx"):
+        resolve_motion_model("run/best.safetensors", "tensorrt")  # type: ignore[arg-type]
