@@ -52,3 +52,24 @@ def test_moving_camera_window_follows_the_drift_not_the_sway():
     assert np.std(residual) > 1.5  # ... the sway stays inside the crop
     clipped = crop_windows(t, boxes + [600, 0, 600, 0], t, frame_wh=(640, 360), camera="moving")
     assert clipped[:, 2].max() <= 640 and (clipped[:, 2] - clipped[:, 0] >= 2).all()
+
+
+def test_report_leaves_out_metrics_of_variation_when_the_station_is_flat():
+    import pandas as pd
+
+    from windcam.estimate.report import render_estimate_report
+
+    iv = {"value": 1.0, "ci95_low": 0.5, "ci95_high": 1.5}
+    regression = {"mae_kmh": iv, "r2": iv, "pearson_r": iv, "mae_over_baseline": iv, "bin_accuracy": iv}
+    meta = {"video": "v.mp4", "clip_s": 2.7, "n_frames": 20, "model": "m", "detector": "d", "fusion": "weighted",
+            "c_min": 0.4, "keep_share": 0.75}
+    metrics = {"segments": 3, "resampling": "block", "regression": regression}
+
+    def page(labels):
+        seg = pd.DataFrame({"wind_kmh": [20.0, 25.0, 30.0], "n_trees": [3, 3, 3], "reason": ["", "", ""],
+                            "station_wind_kmh": labels})
+        return render_estimate_report(meta, seg, [], metrics)
+
+    flat, varied = page([22.9, 22.92, 22.95]), page([10.0, 20.0, 30.0])
+    assert ">mae_kmh<" in flat and ">r2<" not in flat and ">pearson_r<" not in flat and "barely changes" in flat
+    assert ">r2<" in varied and ">mae_over_baseline<" in varied and "barely changes" not in varied

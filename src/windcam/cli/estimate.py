@@ -67,7 +67,7 @@ def estimate(
 
 
 def _example(station: list[Path] | None) -> tuple[list[Path], list[Path]]:
-    """The shipped example (a simulated phase2 drive and its station file) of a clone."""
+    """The shipped example (a simulated phase2 scene and its station file) of a clone."""
     import windcam
 
     folder = Path(windcam.__file__).resolve().parents[2] / "examples" / "phase2"

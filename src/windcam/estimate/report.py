@@ -67,9 +67,29 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
     if metrics is not None:
         body += (f"<h2>Against the station</h2><p>{metrics['segments']} segments with a station label; "
                  f"intervals: bootstrap over {html.escape(metrics['resampling'])}.</p>"
-                 + interval_table(metrics["regression"]))
+                 + _station_table(metrics["regression"], segments["station_wind_kmh"].to_numpy()))
     note = ('<p class="note">The interval of a segment comes from the spread of its trees (weighted mean ± '
             "t·s/√n_eff); with one tree there is none. It is not yet calibrated against stations.</p>")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>windcam estimate</title>"
             f"<style>{CSS}</style></head><body>{head}{body}{note}"
             + "".join(embed_png(f) for f in figures) + "</body></html>\n")
+
+
+#: Below this range of the station labels (km/h) over the scored segments, metrics that
+#: compare variation — R², Pearson r, the station-mean baseline — say nothing.
+FLAT_LABEL_RANGE_KMH = 2.0
+_NEEDS_SPREAD = ("r2", "pearson_r", "baseline_mae_kmh", "baseline_rmse_kmh", "mae_minus_baseline_kmh",
+                 "mae_over_baseline")
+
+
+def _station_table(regression: dict[str, Any], labels_kmh: np.ndarray) -> str:
+    """The metrics table; with a nearly constant station series (a short video inside one
+    hour) the metrics of variation are left out, and the report says why."""
+    lab = labels_kmh[np.isfinite(labels_kmh)]
+    spread = float(lab.max() - lab.min()) if lab.size else 0.0
+    if spread >= FLAT_LABEL_RANGE_KMH:
+        return interval_table(regression)
+    kept = {k: v for k, v in regression.items() if k not in _NEEDS_SPREAD}
+    return (interval_table(kept) + f'<p class="note">The station barely changes over these segments (range '
+            f"{spread:.2f} km/h): R², Pearson r and the comparison with the station's own mean are left out, as "
+            "they measure how well the estimates follow changes the labels do not have.</p>")
