@@ -176,6 +176,15 @@ def sweep(trees: pd.DataFrame, label: str) -> list[dict]:
     return out
 
 
+def coverage(trees: pd.DataFrame, label: str) -> dict:
+    """How often the label falls inside the fused segment's interval (trees' spread)."""
+    seg = segment_table(trees, "flow_kmh", method="weighted")
+    ok = np.isfinite(seg["lo_kmh"]) & np.isfinite(seg[label])
+    inside = (seg[label] >= seg["lo_kmh"]) & (seg[label] <= seg["hi_kmh"])
+    return {"share_inside": float(inside[ok].mean()), "segments": int(ok.sum()),
+            "median_half_width_kmh": float(((seg["hi_kmh"] - seg["lo_kmh"]) / 2)[ok].median())}
+
+
 def _fmt(iv: dict) -> str:
     return f"{iv['value']:.2f} ({iv['ci95_low']:.2f}–{iv['ci95_high']:.2f})" if iv["value"] is not None else "–"
 
@@ -190,8 +199,11 @@ def write_markdown(res: dict, path: Path) -> None:
             lines += [f"| {r['row']} | {r['n']} | {_fmt(r['mae_kmh'])} | {_fmt(r['rmse_kmh'])} | "
                       f"{r['bias_kmh']:+.2f} | {_fmt(r['pearson_r'])} | {_fmt(r['bin_accuracy'])} |"
                       for r in b["ablation"]]
+            cov = b["interval_coverage"]
             lines += ["", f"Fused (weighted) ÷ per-tree MAE over the same segments, paired over days: "
                           f"{_fmt(b['fused_over_per_tree'])}", "",
+                      f"The segment's 95 % interval (trees' spread) holds the label in {cov['share_inside']:.0%} of "
+                      f"{cov['segments']} segments (median half-width {cov['median_half_width_kmh']:.1f} km/h).", "",
                       "| c_min | segments with an estimate | trees per segment | MAE km/h |",
                       "| --- | --- | --- | --- |"]
             lines += [f"| {s['c_min']:.1f} | {s['coverage']:.1%} | {s['mean_trees']:.2f} | {_fmt(s['mae_kmh'])} |"
@@ -259,7 +271,8 @@ def main(argv: list[str] | None = None) -> int:
         for label in ("station_kmh", "true_kmh"):
             seg = segment_table(t, "flow_kmh", method="weighted")
             res["campaigns"][camp][label] = {"ablation": ablation(t, label), "sweep": sweep(t, label),
-                                             "fused_over_per_tree": paired_ratio(t, seg, "flow_kmh", label)}
+                                             "fused_over_per_tree": paired_ratio(t, seg, "flow_kmh", label),
+                                             "interval_coverage": coverage(t, label)}
     for sim in (args.fixed, args.vehicle):
         res.setdefault("floor", {})[sim.name] = json.loads((sim / "floor.json").read_text())["hourly"]
     (args.out / "results.json").write_text(json.dumps(res, indent=1, default=str), encoding="utf-8")

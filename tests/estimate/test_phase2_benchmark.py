@@ -1,0 +1,42 @@
+"""benchmarks/estimate/phase2.py (docs/results.md's tables) runs end to end on a tiny pair
+of campaigns and writes consistent tables: every ablation row, the sweep, the paired ratio."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "estimate" / "phase2.py"
+
+
+@pytest.fixture(scope="module")
+def campaigns(tmp_path_factory):
+    from windcam.sim.config import SimConfig
+    from windcam.sim.run import run_sim
+
+    root = tmp_path_factory.mktemp("p2bench")
+    for name, speed in (("fixed", 0.0), ("vehicle", 6.0)):
+        cfg = SimConfig(preset="phase2", days=2, minutes=0.1, fps=15, width=480, height=270, seed=5,
+                        vehicle_speed_mps=speed, start_date="2025-07-01", end_date="2025-07-10")
+        run_sim(cfg, root / name)
+    return root
+
+
+def test_phase2_benchmark_writes_every_table(campaigns, tmp_path):
+    spec = importlib.util.spec_from_file_location("phase2_bench", SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main([str(campaigns / "fixed"), str(campaigns / "vehicle"), "--out", str(tmp_path), "--threads",
+                     "1"]) == 0
+    res = json.loads((tmp_path / "results.json").read_text())
+    assert list(res["campaigns"]) == ["fixed camera", "vehicle 6 m/s"]
+    block = res["campaigns"]["fixed camera"]["station_kmh"]
+    rows = {r["row"]: r for r in block["ablation"]}
+    assert len(rows) == 7 and rows["segment max, + flow"]["bias_kmh"] >= rows["segment mean, + flow"]["bias_kmh"]
+    assert rows["per tree, + flow"]["n"] >= rows["segment weighted, + flow"]["n"] > 0
+    assert [s["c_min"] for s in block["sweep"]] == [0.3, 0.4, 0.5, 0.6, 0.7]
+    assert 0 < block["fused_over_per_tree"]["value"] < 2
+    assert 0 <= block["interval_coverage"]["share_inside"] <= 1
+    for name in ("trees.csv", "results.md", "cmin_sweep.png", "per_tree_vs_fused.png"):
+        assert (tmp_path / name).stat().st_size > 0
