@@ -38,6 +38,7 @@ def test_shipped_files_are_small_and_named_default():
     assert (pt.stat().st_size + onnx.stat().st_size) <= 20e6
     assert resolve_weights("default") == ("onnx", onnx)
     assert resolve_weights("default", "yolo") == ("yolo", pt)
+    assert resolve_weights("yolo") == ("yolo", pt) and resolve_weights("onnx") == ("onnx", onnx)
 
 
 @pytest.mark.parametrize("backend", ["yolo", "onnx"])

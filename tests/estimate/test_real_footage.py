@@ -20,3 +20,16 @@ def test_estimate_on_the_real_tree(tiny_motion_model, tmp_path, detector, backen
     assert len(seg) == 1 and seg["n_trees"][0] >= 1  # 4.5 s: one segment, the tree tracked through it
     assert seg["t_start_utc"][0] == "2024-06-01T12:00:00Z"
     assert set(result.seconds) >= {"decode", "detect", "track", "crop", "flow", "cnn", "write"}
+
+
+@pytest.mark.parametrize("detector", ["yolo", "onnx", "vegetation"])
+def test_shipped_models_read_the_calm_real_tree_as_calm(tmp_path, detector):
+    """The shipped motion-cnn on the real tree (a calm day behind a window) through the CLI
+    as a user types it: a light-air reading, Beaufort 0-2 (below 12 km/h)."""
+    from windcam.cli import main
+
+    out = tmp_path / "e"
+    assert main(["estimate", str(fixture_path(TREE_VIDEO)), "--detector", detector, "--start-utc",
+                 "2024-06-01T12:00:00Z", "--no-video", "--out", str(out)]) == 0
+    seg = pd.read_csv(out / "segments.csv")
+    assert seg["n_trees"][0] == 1 and 0 <= seg["wind_kmh"][0] < 12

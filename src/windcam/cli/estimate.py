@@ -22,7 +22,9 @@ def estimate(
                                                        "(.safetensors) or its .onnx.")] = "default",
     model_backend: Annotated[str, typer.Option("--model-backend", help="auto | torch | onnx (auto: ONNX Runtime "
                                                                        "for .onnx and shipped models).")] = "auto",
-    detector: Annotated[str, typer.Option("--detector", help="default | vegetation | a .pt / .onnx file.")] = (
+    detector: Annotated[str, typer.Option("--detector", help="default | yolo | onnx (the shipped detector through "
+                                                               "Ultralytics or ONNX Runtime) | vegetation | a .pt / "
+                                                               ".onnx file.")] = (
         "default"),
     detector_backend: Annotated[str, typer.Option("--detector-backend", help="auto | yolo | onnx.")] = "auto",
     fusion: Annotated[Optional[str], typer.Option("--fusion", help="weighted | mean | max.")] = None,

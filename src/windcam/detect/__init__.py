@@ -40,12 +40,15 @@ def resolve_weights(spec: str | Path, backend: Backend = "auto") -> tuple[str, P
     """``(backend, path)`` for a detector name or file.
 
     ``default`` → the shipped model (``.onnx`` for ``onnx`` and ``auto``, ``.pt`` for
-    ``yolo``); ``vegetation`` → no file; a path → its suffix picks the backend unless one is
+    ``yolo``); ``yolo`` / ``onnx`` → the shipped model through that backend;
+    ``vegetation`` → no file; a path → its suffix picks the backend unless one is
     given.
     """
     text = str(spec)
     if text == "vegetation" or backend == "vegetation":
         return "vegetation", None
+    if text in ("yolo", "onnx"):  # the shipped model through that backend
+        text, backend = "default", text  # type: ignore[assignment]
     if text == "default":
         chosen = "yolo" if backend == "yolo" else "onnx"
         path = DEFAULT_DETECTOR.with_suffix(".pt" if chosen == "yolo" else ".onnx")
