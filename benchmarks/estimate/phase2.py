@@ -50,7 +50,7 @@ SWEEP = (0.3, 0.4, 0.5, 0.6, 0.7)
 def _open(spec: str, threads: int):
     backend, path = resolve_motion_model(spec)
     net = open_backend(path, backend=backend, threads=threads)
-    return net, Norm.from_dict(net.header["norm"]), ClipSpec(**net.header["clip"]), path
+    return net, Norm.from_dict(net.header["norm"]), segment_spec(ClipSpec(**net.header["clip"])), path
 
 
 def _truth(sim: Path, stem: str) -> pd.DataFrame:
@@ -64,10 +64,10 @@ def run_campaign(sim: Path, name: str, models: dict, detector, cfg: EstimateConf
     window's distance from the frame centre (share of the half-diagonal)."""
     rows = []
     videos = sorted((sim / "videos").glob("*.mp4"))
+    spec = next(iter(models.values()))[2]
     for n, video in enumerate(videos, 1):
         start = start_or_none(video, None)
         truth = _truth(sim, video.stem)
-        spec = segment_spec(next(iter(models.values()))[2])
         for seg in iter_segments(video, spec):
             dets = detect_segment(detector, seg)
             w, h = seg.frame_wh
@@ -77,7 +77,7 @@ def run_campaign(sim: Path, name: str, models: dict, detector, cfg: EstimateConf
                     "true_kmh": float(t_true.mean()) if len(t_true) else np.nan}
             per_model = {}
             for key, (net, norm, mspec, _) in models.items():
-                per_model[key] = estimate_segment(seg, dets, net, spec=segment_spec(mspec), norm=norm, cfg=cfg)
+                per_model[key] = estimate_segment(seg, dets, net, spec=mspec, norm=norm, cfg=cfg)
             first = next(iter(per_model.values()))
             if not first.trees:
                 rows.append({**base, "track_id": -1, "reason": first.reason})
@@ -176,9 +176,9 @@ def sweep(trees: pd.DataFrame, label: str) -> list[dict]:
     return out
 
 
-def coverage(trees: pd.DataFrame, label: str) -> dict:
-    """How often the label falls inside the fused segment's interval (trees' spread)."""
-    seg = segment_table(trees, "flow_kmh", method="weighted")
+def coverage(seg: pd.DataFrame, label: str) -> dict:
+    """How often the label falls inside the fused segment's interval (trees' spread);
+    ``seg`` from :func:`segment_table`."""
     ok = np.isfinite(seg["lo_kmh"]) & np.isfinite(seg[label])
     inside = (seg[label] >= seg["lo_kmh"]) & (seg[label] <= seg["hi_kmh"])
     return {"share_inside": float(inside[ok].mean()), "segments": int(ok.sum()),
@@ -268,11 +268,11 @@ def main(argv: list[str] | None = None) -> int:
                  "c_min": C_MIN, "seconds": round(time.perf_counter() - t0, 1), "campaigns": {}}
     for camp, t in trees.groupby("campaign", sort=False):
         res["campaigns"][camp] = {}
+        seg = segment_table(t, "flow_kmh", method="weighted")
         for label in ("station_kmh", "true_kmh"):
-            seg = segment_table(t, "flow_kmh", method="weighted")
             res["campaigns"][camp][label] = {"ablation": ablation(t, label), "sweep": sweep(t, label),
                                              "fused_over_per_tree": paired_ratio(t, seg, "flow_kmh", label),
-                                             "interval_coverage": coverage(t, label)}
+                                             "interval_coverage": coverage(seg, label)}
     for sim in (args.fixed, args.vehicle):
         res.setdefault("floor", {})[sim.name] = json.loads((sim / "floor.json").read_text())["hourly"]
     (args.out / "results.json").write_text(json.dumps(res, indent=1, default=str), encoding="utf-8")

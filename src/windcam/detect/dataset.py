@@ -10,8 +10,8 @@ import yaml
 
 from windcam.errors import DetectorError
 
-__all__ = ["IMAGE_SUFFIXES", "LabelledImage", "label_path", "read_labels", "read_normalized", "read_split",
-           "write_labels"]
+__all__ = ["IMAGE_SUFFIXES", "LabelledImage", "label_path", "normalized_to_xyxy", "read_labels", "read_normalized",
+           "read_split", "write_labels"]
 
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".webp")
 
@@ -26,9 +26,7 @@ class LabelledImage:
 
     def boxes(self, width: int, height: int) -> np.ndarray:
         """The true boxes (m, 4) xyxy in pixels (float64) of a ``width`` × ``height`` image."""
-        cx, cy, w, h = self.normalized.T
-        return np.stack([(cx - w / 2) * width, (cy - h / 2) * height, (cx + w / 2) * width, (cy + h / 2) * height],
-                        axis=1).reshape(-1, 4)
+        return normalized_to_xyxy(self.normalized, width, height)
 
     @property
     def xyxy(self) -> np.ndarray:
@@ -40,6 +38,13 @@ class LabelledImage:
         if img is None:
             raise DetectorError(f"image {self.image} cannot be decoded")
         return self.boxes(img.shape[1], img.shape[0])
+
+
+def normalized_to_xyxy(normalized: np.ndarray, width: int, height: int) -> np.ndarray:
+    """YOLO's normalised ``cx, cy, w, h`` (m, 4) → xyxy (m, 4) in pixels (float64)."""
+    cx, cy, w, h = np.asarray(normalized, np.float64).reshape(-1, 4).T
+    return np.stack([(cx - w / 2) * width, (cy - h / 2) * height, (cx + w / 2) * width, (cy + h / 2) * height],
+                    axis=1).reshape(-1, 4)
 
 
 def label_path(image: Path) -> Path:
@@ -73,7 +78,7 @@ def read_normalized(path: Path) -> np.ndarray:
 
 def read_labels(path: Path, width: int, height: int) -> np.ndarray:
     """YOLO label lines → boxes (m, 4) xyxy in pixels of a ``width`` × ``height`` image."""
-    return LabelledImage(path, read_normalized(path)).boxes(width, height)
+    return normalized_to_xyxy(read_normalized(path), width, height)
 
 
 def write_labels(path: Path, xyxy: np.ndarray, width: int, height: int) -> None:

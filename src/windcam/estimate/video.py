@@ -180,13 +180,11 @@ def estimate_videos(videos: list[str | Path], out: str | Path, *, workers: int |
 
         futures = [client.submit(estimate_video, str(p), str(t), pure=False, **kwargs)  # type: ignore[attr-defined]
                    for p, t in zip(paths, targets, strict=True)]
-        index = {f.key: i for i, f in enumerate(futures)}
-        results: list[EstimateResult | None] = [None] * len(futures)
         for done, fut in enumerate(as_completed(futures), 1):
-            results[index[fut.key]] = fut.result()
+            fut.result()  # a failed video raises here, as soon as it fails
             if progress is not None:
                 progress(ProgressUpdate("videos", done, len(futures)))
-        return [r for r in results if r is not None]
+        return [f.result() for f in futures]
 
 
 def _with_station(segments: pd.DataFrame, station: list[str], start: pd.Timestamp | None, clip_s: float,
