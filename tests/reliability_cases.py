@@ -206,6 +206,13 @@ CASES: list[Case] = [
     Case("estimate", "a motion model that does not exist",
          lambda d: ["estimate", str(TREE), "--model", "motion.onnx", "--out", "e"], 1, "motion.onnx does not exist",
          ("e",)),
+    Case("bench", "an unknown size", lambda d: ["bench", "--size", "huge", "--out", "b"], 2,
+         "bench size must be one of tiny, cpu, full, got 'huge'", ("b",)),
+    Case("bench", "an unknown stage", lambda d: ["bench", "--stages", "trian", "--out", "b"], 2,
+         "unknown bench stage(s) trian; the stages are sim-phase1", ("b",)),
+    Case("bench", "a misspelt key in bench.yaml",
+         lambda d: ["bench", "--config", str(_write(d, "bench.yaml", "phase2:\n  c_min_swep: [0.3]\n")), "--out",
+                    "b"], 2, "did you mean 'c_min_sweep'", ("b",)),
 ]
 
 

@@ -100,3 +100,29 @@ def test_paired_difference_beats_a_baseline_it_should():
     r = regression_report(y, p, groups, train_mean_kmh=float(y.mean()), bins_kmh=BINS_KMH, n_boot=500)
     assert r["mae_minus_baseline_kmh"]["ci95_high"] < 0
     assert r["mae_over_baseline"]["value"] < 0.3
+
+
+def test_per_class_intervals_hold_sklearns_values():
+    rng = np.random.default_rng(8)
+    yt = rng.integers(0, 8, 800)
+    yp = np.where(rng.random(800) < 0.7, yt, rng.integers(0, 8, 800))
+    groups, _ = block_groups(np.repeat(np.arange(16), 50))
+    c = classification_report(yt, yp, groups, n_classes=8, train_freq=np.full(8, 1 / 8), n_boot=300)
+    p, r, f, _ = precision_recall_fscore_support(yt, yp, labels=range(8), zero_division=0)
+    for row, pk, rk, fk in zip(c["per_class"], p, r, f, strict=True):
+        for name, value in (("precision", pk), ("recall", rk), ("f1", fk)):
+            lo, hi = row[f"{name}_ci95"]
+            assert lo <= value <= hi and hi - lo < 0.3, (row["class_id"], name)
+
+
+def test_paired_difference_of_two_models_on_the_same_items():
+    from windcam.evaluate.metrics import paired_difference
+
+    rng = np.random.default_rng(9)
+    days = np.repeat(np.arange(20), 30)
+    shared = rng.normal(0, 3, 20)[days]  # day effects shared by both: cancel in the paired difference
+    a = np.abs(shared + rng.normal(0, 1, days.size))
+    b = np.abs(shared + rng.normal(0, 1, days.size)) + 1.0
+    d = paired_difference(a, b, days, n_boot=500)
+    assert d["value"] == pytest.approx(a.mean() - b.mean())
+    assert d["ci95_low"] <= d["value"] <= d["ci95_high"] < 0

@@ -49,7 +49,7 @@ def _root(
 
 
 def _register() -> None:
-    from windcam.cli import dataset, detector, estimate, inspect, models, sim, track, weather
+    from windcam.cli import bench, dataset, detector, estimate, inspect, models, sim, track, weather
 
     app.add_typer(weather.app, name="weather")
     app.add_typer(dataset.app, name="dataset")
@@ -58,6 +58,7 @@ def _register() -> None:
     app.command("sim")(sim.sim)
     app.command("track")(track.track)
     app.command("estimate")(estimate.estimate)
+    app.command("bench")(bench.bench)
     for command in (models.models, models.train, models.grid, models.evaluate, models.predict, models.export):
         app.command(command.__name__)(command)
 

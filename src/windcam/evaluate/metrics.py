@@ -13,13 +13,14 @@ interval says whether the model beats the baseline on these days.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["REGIMES_KMH", "Interval", "block_groups", "bootstrap", "classification_report",
+__all__ = ["REGIMES_KMH", "Interval", "block_groups", "bootstrap", "classification_report", "paired_difference",
            "regression_report"]
 
 #: Wind regimes of the per-regime MAE, km/h (SPEC §4): [0, 10), [10, 20), [20, 35), [35, ∞).
@@ -87,6 +88,28 @@ def _macro_f1(cm: np.ndarray) -> float:
     return float(f1.sum() / cm.shape[0]) if present.any() else math.nan
 
 
+def _class_precision(cm: np.ndarray, c: int) -> float:
+    return float(cm[c, c] / cm[:, c].sum()) if cm[:, c].sum() else 0.0
+
+
+def _class_recall(cm: np.ndarray, c: int) -> float:
+    return float(cm[c, c] / cm[c].sum()) if cm[c].sum() else math.nan
+
+
+def _class_f1(cm: np.ndarray, c: int) -> float:
+    denom = cm[:, c].sum() + cm[c].sum()
+    return float(2 * cm[c, c] / denom) if denom else 0.0
+
+
+def _of_sums(fn: Callable[[np.ndarray, int], float], k: int, c: int, s: np.ndarray) -> float:
+    return fn(s[: k * k].reshape(k, k), c)
+
+
+#: Per-class metrics of a confusion matrix (rows true, columns predicted), as sklearn's
+#: ``precision_recall_fscore_support(zero_division=0)``; their intervals in ``*_ci95``.
+_CLASS_METRICS = {"precision": _class_precision, "recall": _class_recall, "f1": _class_f1}
+
+
 def classification_report(y_true: np.ndarray, y_pred: np.ndarray, groups: np.ndarray, *, n_classes: int,
                           train_freq: np.ndarray, n_boot: int = 2000, seed: int = 0) -> dict[str, object]:
     """Accuracy, macro F1, per-class P/R/F1/support, confusion matrix, and the
@@ -111,16 +134,21 @@ def classification_report(y_true: np.ndarray, y_pred: np.ndarray, groups: np.nda
     def f1(s: np.ndarray) -> float:
         return _macro_f1(s[: k * k].reshape(k, k))
 
+    per_class = {f"{name}_{c}": functools.partial(_of_sums, fn, k, c)
+                 for c in labels for name, fn in _CLASS_METRICS.items()}
     ci = bootstrap(values, groups, {"accuracy": acc, "macro_f1": f1, "random_baseline_accuracy": base,
-                                    "accuracy_minus_baseline": lambda s: acc(s) - base(s)},
+                                    "accuracy_minus_baseline": lambda s: acc(s) - base(s), **per_class},
                    n_boot=n_boot, seed=seed)
+    class_ci = {name: ci.pop(name) for name in per_class}
     p, r, f, support = precision_recall_fscore_support(y_true, y_pred, labels=labels, zero_division=0)
     cm = confusion_matrix(y_true, y_pred, labels=labels)
     with np.errstate(invalid="ignore", divide="ignore"):
         cm_norm = np.where(cm.sum(axis=1, keepdims=True) > 0, cm / cm.sum(axis=1, keepdims=True), 0.0)
     return {"n": int(y_true.size), **{name: iv.to_dict() for name, iv in ci.items()},
             "per_class": [{"class_id": c, "precision": float(p[c]), "recall": float(r[c]), "f1": float(f[c]),
-                           "support": int(support[c])} for c in labels],
+                           "support": int(support[c]),
+                           **{f"{name}_ci95": [class_ci[f"{name}_{c}"].low, class_ci[f"{name}_{c}"].high]
+                              for name in _CLASS_METRICS}} for c in labels],
             "confusion_counts": cm.tolist(), "confusion_normalised": cm_norm.round(6).tolist(),
             "train_class_freq": [float(x) for x in train_freq]}
 
@@ -186,3 +214,13 @@ def regression_report(y_true: np.ndarray, y_pred: np.ndarray, groups: np.ndarray
     counts = {f"n_{lo:g}_{hi:g}": int(((y >= lo) & (y < hi)).sum()) for lo, hi in REGIMES_KMH}
     return {"n": int(y.size), "train_mean_kmh": float(train_mean_kmh), **{k: v.to_dict() for k, v in ci.items()},
             "regime_counts": counts}
+
+
+def paired_difference(loss_a: np.ndarray, loss_b: np.ndarray, groups: np.ndarray, *, n_boot: int = 2000,
+                      seed: int = 0) -> dict[str, float]:
+    """mean(loss_a) − mean(loss_b) over the same items (e.g. absolute errors of a model and a
+    baseline on the same clips), with a 95 % interval resampling whole groups (paired)."""
+    a, b = np.asarray(loss_a, float), np.asarray(loss_b, float)
+    values = np.column_stack([a, b, np.ones_like(a)])
+    return bootstrap(values, groups, {"diff": lambda s: (s[0] - s[1]) / s[2]}, n_boot=n_boot,
+                     seed=seed)["diff"].to_dict()

@@ -1,0 +1,224 @@
+"""Phase-2 evaluation on simulated campaigns (Tables 5.3–5.5): every tracked tree of every
+segment read by several motion models at once, then per-tree, central-crown and fused
+scores against the station, with day-bootstrap intervals.
+
+Each segment is decoded and detected once; every model reads the same tracked crowns
+through :func:`windcam.estimate.run.estimate_segment` with c_min 0, so every tree and its
+confidence is kept; fusions, the c_min sweep and the central-crown baseline are computed
+afterwards with :func:`windcam.estimate.fusion.fuse`. Labels: the simulated station at
+each segment's middle (as ``windcam estimate --station``) and the simulator's true wind at
+the trees.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from windcam.clips.labels import BINS_KMH
+from windcam.clips.spec import ClipSpec
+from windcam.estimate.config import EstimateConfig
+from windcam.estimate.fusion import fuse
+from windcam.estimate.run import SegmentEstimate, detect_segment, estimate_segment
+from windcam.estimate.segments import Segment, iter_segments, segment_spec
+from windcam.evaluate.metrics import bootstrap, regression_report
+from windcam.train.data import Norm
+from windcam.video.names import start_or_none
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["KEYS", "MotionModel", "ablation", "central_table", "coverage", "open_motion_model", "paired_ratio",
+           "run_campaign", "score", "segment_table", "sweep"]
+
+#: Columns that identify one segment.
+KEYS = ["campaign", "video", "segment"]
+
+
+@dataclass(frozen=True)
+class MotionModel:
+    """A motion-model backend with the normalisation and the segment spec of its header."""
+
+    net: Any
+    norm: Norm
+    spec: ClipSpec
+
+    @classmethod
+    def of(cls, net: Any) -> MotionModel:
+        return cls(net, Norm.from_dict(net.header["norm"]), segment_spec(ClipSpec(**net.header["clip"])))
+
+
+def open_motion_model(spec: str | Path, *, threads: int, backend: str | None = None) -> MotionModel:
+    """A shipped name (``default``, ``default-grey``) or a checkpoint / ONNX path."""
+    from windcam.models.backend import open_backend
+    from windcam.models.shipped import resolve_motion_model
+
+    auto, path = resolve_motion_model(str(spec))
+    return MotionModel.of(open_backend(path, backend=backend or auto, threads=threads))
+
+
+def _truth(sim: Path, stem: str) -> pd.Series:
+    t = pd.read_csv(sim / "truth" / f"{stem}.csv.gz", usecols=["t_ns", "tree_id", "wind_kmh", "visible_frac"])
+    t = t[t["visible_frac"] > 0.5]
+    return t.assign(t_s=t["t_ns"] / 1e9).groupby("t_s")["wind_kmh"].mean()
+
+
+def _tree_rows(base: dict, seg: Segment, per_model: dict[str, SegmentEstimate]) -> list[dict]:
+    first = next(iter(per_model.values()))
+    if not first.trees:
+        return [{**base, "track_id": -1, "reason": first.reason}]
+    w, h = seg.frame_wh
+    rows = []
+    for k, tree in enumerate(first.trees):
+        x1, y1, x2, y2 = tree.window_xyxy
+        centre = np.hypot((x1 + x2) / 2 - w / 2, (y1 + y2) / 2 - h / 2) / np.hypot(w / 2, h / 2)
+        rows.append({**base, "track_id": tree.track_id, "confidence": tree.confidence, "camera": tree.camera,
+                     "centre_dist": round(float(centre), 4),
+                     **{f"{key}_kmh": est.trees[k].wind_kmh for key, est in per_model.items()}, "reason": ""})
+    return rows
+
+
+def run_campaign(sim: str | Path, name: str, models: dict[str, MotionModel], detector: Any, cfg: EstimateConfig,
+                 *, days: Iterable[str] | None = None,
+                 on_segment: Callable[[Segment, SegmentEstimate], None] | None = None) -> pd.DataFrame:
+    """One row per (video, segment, tracked tree) of a simulated campaign: confidence, each
+    model's km/h (column ``<key>_kmh``), the window's distance from the frame centre (share
+    of the half-diagonal), the station and true wind; one row with ``track_id`` −1 and the
+    reason for a segment without a tracked tree. ``days`` (``YYYY-MM-DD``) limits the videos;
+    ``on_segment`` sees each segment with the first model's estimate."""
+    from windcam.weather.readers import read_station_files
+
+    sim = Path(sim)
+    keep = set(days) if days is not None else None
+    spec = next(iter(models.values())).spec
+    rows = []
+    videos = sorted((sim / "videos").glob("*.mp4"))
+    for n, video in enumerate(videos, 1):
+        start = start_or_none(video, None)
+        day = str(start.date())
+        if keep is not None and day not in keep:
+            continue
+        truth = _truth(sim, video.stem)
+        for seg in iter_segments(video, spec):
+            dets = detect_segment(detector, seg)
+            t_true = truth.loc[seg.start_s: seg.start_s + spec.clip_s]
+            base = {"campaign": name, "video": video.stem, "day": day, "segment": seg.index,
+                    "t_mid_utc": start + pd.Timedelta(seconds=seg.start_s + spec.clip_s / 2),
+                    "true_kmh": float(t_true.mean()) if len(t_true) else np.nan}
+            per_model = {key: estimate_segment(seg, dets, m.net, spec=m.spec, norm=m.norm, cfg=cfg)
+                         for key, m in models.items()}
+            rows += _tree_rows(base, seg, per_model)
+            if on_segment is not None:
+                on_segment(seg, next(iter(per_model.values())))
+        logger.info("%s: %d/%d videos", name, n, len(videos))
+    trees = pd.DataFrame(rows)
+    if trees.empty:
+        return trees
+    series = read_station_files(sorted((sim / "station").glob("en_climate_hourly_*.csv")))
+    t = pd.DatetimeIndex(trees["t_mid_utc"]).tz_localize(None).to_numpy().astype("datetime64[ns]")
+    return trees.assign(station_kmh=series.at(t))
+
+
+def _kept(trees: pd.DataFrame, c_min: float) -> pd.DataFrame:
+    return trees[(trees["track_id"] >= 0) & (trees["confidence"] >= c_min)]
+
+
+def segment_table(trees: pd.DataFrame, column: str, *, method: str, c_min: float) -> pd.DataFrame:
+    """Fused estimate per segment (NaN where no tree reaches c_min) with its labels."""
+    out = []
+    for key, g in trees.groupby(KEYS, sort=False):
+        g = _kept(g, c_min)
+        f = fuse(g[column].to_numpy(), g["confidence"].to_numpy(), method=method) if len(g) else None  # type: ignore[arg-type]
+        out.append({**dict(zip(KEYS, key, strict=True)), "wind_kmh": f.wind_kmh if f else np.nan,
+                    "lo_kmh": f.lo_kmh if f else np.nan, "hi_kmh": f.hi_kmh if f else np.nan,
+                    "n_trees": f.n_trees if f else 0})
+    labels = trees.drop_duplicates(KEYS)[KEYS + ["day", "station_kmh", "true_kmh"]]
+    return pd.DataFrame(out).merge(labels, on=KEYS)
+
+
+def central_table(trees: pd.DataFrame, column: str, *, c_min: float) -> pd.DataFrame:
+    """The single-tree baseline: per segment, the kept crown nearest the frame centre."""
+    g = _kept(trees, c_min)
+    pick = g.loc[g.groupby(KEYS)["centre_dist"].idxmin()]
+    return pick.assign(wind_kmh=pick[column])
+
+
+def score(pred: np.ndarray, label: np.ndarray, days: np.ndarray, *, n_boot: int = 2000) -> dict:
+    """:func:`~windcam.evaluate.metrics.regression_report` over the finite pairs, days as groups."""
+    ok = np.isfinite(pred) & np.isfinite(label)
+    groups = np.unique(days[ok], return_inverse=True)[1]
+    return regression_report(label[ok], pred[ok], groups, train_mean_kmh=float(np.mean(label[ok])),
+                             bins_kmh=BINS_KMH, n_boot=n_boot)
+
+
+def paired_ratio(trees: pd.DataFrame, seg: pd.DataFrame, column: str, label: str, *, c_min: float,
+                 n_boot: int = 2000) -> dict:
+    """Fused MAE ÷ per-tree MAE over the same segments, bootstrapped over days (paired)."""
+    kept = _kept(trees, c_min)
+    per = kept.assign(ae=(kept[column] - kept[label]).abs()).groupby(KEYS).agg(n=("ae", "size"), ae=("ae", "sum"))
+    both = seg.merge(per.reset_index(), on=KEYS)
+    both = both[np.isfinite(both["wind_kmh"]) & np.isfinite(both[label])]
+    values = np.column_stack([both["n"], both["ae"], (both["wind_kmh"] - both[label]).abs(), np.ones(len(both))])
+    groups = np.unique(both["day"], return_inverse=True)[1]
+    return bootstrap(values, groups, {"ratio": lambda s: (s[2] / s[3]) / (s[1] / s[0])},
+                     n_boot=n_boot)["ratio"].to_dict()
+
+
+#: (title, kind, column, fusion): kind ``tree`` scores every kept tree, ``central`` the crown
+#: nearest the centre, ``segment`` the fused segment.
+Row = tuple[str, str, str, str]
+
+
+def _row_values(trees: pd.DataFrame, label: str, kind: str, column: str, method: str,
+                c_min: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if kind == "tree":
+        t = _kept(trees, c_min)
+        return t[column].to_numpy(), t[label].to_numpy(), t["day"].to_numpy()
+    t = central_table(trees, column, c_min=c_min) if kind == "central" else \
+        segment_table(trees, column, method=method, c_min=c_min)
+    return t["wind_kmh"].to_numpy(), t[label].to_numpy(), t["day"].to_numpy()
+
+
+def ablation(trees: pd.DataFrame, label: str, rows: list[Row], *, c_min: float, n_boot: int = 2000) -> list[dict]:
+    """Table 5.4 rows for one campaign, scored against ``label`` (``station_kmh`` or ``true_kmh``)."""
+    out = []
+    for title, kind, column, method in rows:
+        pred, y, days = _row_values(trees, label, kind, column, method, c_min)
+        ok = np.isfinite(pred) & np.isfinite(y)
+        if not ok.any():
+            out.append({"row": title, "n": 0})
+            continue
+        r = score(pred, y, days, n_boot=n_boot)
+        out.append({"row": title, "n": int(ok.sum()), "bias_kmh": float(np.mean(pred[ok] - y[ok])),
+                    **{k: r[k] for k in ("mae_kmh", "rmse_kmh", "r2", "pearson_r", "bin_accuracy", "mape_pct",
+                                         "mae_0_10_kmh", "mae_10_20_kmh", "mae_20_35_kmh", "mae_over_35_kmh")},
+                    "regime_counts": r["regime_counts"]})
+    return out
+
+
+def sweep(trees: pd.DataFrame, label: str, column: str, values: Iterable[float], *, n_boot: int = 2000) -> list[dict]:
+    """c_min sweep: weighted-fusion MAE and the share of segments with an estimate."""
+    out = []
+    for c in values:
+        seg = segment_table(trees, column, method="weighted", c_min=c)
+        ok = np.isfinite(seg["wind_kmh"]) & np.isfinite(seg[label])
+        mae = score(seg["wind_kmh"].to_numpy(), seg[label].to_numpy(), seg["day"].to_numpy(),
+                    n_boot=n_boot)["mae_kmh"] if ok.any() else None
+        out.append({"c_min": float(c), "coverage": float(ok.mean()) if len(ok) else 0.0,
+                    "mean_trees": float(seg.loc[ok, "n_trees"].mean()) if ok.any() else 0.0, "mae_kmh": mae})
+    return out
+
+
+def coverage(seg: pd.DataFrame, label: str) -> dict:
+    """How often the label falls inside the fused segment's interval (trees' spread);
+    ``seg`` from :func:`segment_table`."""
+    ok = np.isfinite(seg["lo_kmh"]) & np.isfinite(seg[label])
+    inside = (seg[label] >= seg["lo_kmh"]) & (seg[label] <= seg["hi_kmh"])
+    return {"share_inside": float(inside[ok].mean()) if ok.any() else float("nan"), "segments": int(ok.sum()),
+            "median_half_width_kmh": float(((seg["hi_kmh"] - seg["lo_kmh"]) / 2)[ok].median()) if ok.any()
+            else float("nan")}
