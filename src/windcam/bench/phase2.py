@@ -27,14 +27,14 @@ from windcam.estimate.config import EstimateConfig
 from windcam.estimate.fusion import fuse
 from windcam.estimate.run import SegmentEstimate, detect_segment, estimate_segment
 from windcam.estimate.segments import Segment, iter_segments, segment_spec
-from windcam.evaluate.metrics import bootstrap, regression_report
+from windcam.evaluate.metrics import block_groups, bootstrap, regression_report
 from windcam.train.data import Norm
 from windcam.video.names import start_or_none
 
 logger = logging.getLogger(__name__)
 
 __all__ = ["KEYS", "MotionModel", "ablation", "central_table", "coverage", "open_motion_model", "paired_ratio",
-           "run_campaign", "score", "segment_table", "sweep"]
+           "resampling_groups", "run_campaign", "score", "segment_table", "sweep"]
 
 #: Columns that identify one segment.
 KEYS = ["campaign", "video", "segment"]
@@ -148,10 +148,16 @@ def central_table(trees: pd.DataFrame, column: str, *, c_min: float) -> pd.DataF
     return pick.assign(wind_kmh=pick[column])
 
 
+def resampling_groups(days: np.ndarray) -> np.ndarray:
+    """Bootstrap groups of rows in recording order: whole days when there are at least 8,
+    else blocks of consecutive rows (:func:`windcam.evaluate.metrics.block_groups`)."""
+    return block_groups(np.asarray(days))[0]
+
+
 def score(pred: np.ndarray, label: np.ndarray, days: np.ndarray, *, n_boot: int = 2000) -> dict:
     """:func:`~windcam.evaluate.metrics.regression_report` over the finite pairs, days as groups."""
     ok = np.isfinite(pred) & np.isfinite(label)
-    groups = np.unique(days[ok], return_inverse=True)[1]
+    groups = resampling_groups(days[ok])
     return regression_report(label[ok], pred[ok], groups, train_mean_kmh=float(np.mean(label[ok])),
                              bins_kmh=BINS_KMH, n_boot=n_boot)
 
@@ -164,7 +170,7 @@ def paired_ratio(trees: pd.DataFrame, seg: pd.DataFrame, column: str, label: str
     both = seg.merge(per.reset_index(), on=KEYS)
     both = both[np.isfinite(both["wind_kmh"]) & np.isfinite(both[label])]
     values = np.column_stack([both["n"], both["ae"], (both["wind_kmh"] - both[label]).abs(), np.ones(len(both))])
-    groups = np.unique(both["day"], return_inverse=True)[1]
+    groups = resampling_groups(both["day"].to_numpy())
     return bootstrap(values, groups, {"ratio": lambda s: (s[2] / s[3]) / (s[1] / s[0])},
                      n_boot=n_boot)["ratio"].to_dict()
 

@@ -17,7 +17,7 @@ import pandas as pd
 
 from windcam._io import save_figure_atomic, write_json_atomic, write_text_atomic
 from windcam.bench import seed_numbers as seed
-from windcam.bench.phase2 import KEYS, ablation, coverage, paired_ratio, segment_table, sweep
+from windcam.bench.phase2 import KEYS, ablation, coverage, paired_ratio, resampling_groups, segment_table, sweep
 from windcam.clips.labels import BINS_KMH, bin_names, class_ids
 from windcam.evaluate.metrics import block_groups, paired_difference
 from windcam.evaluate.report import CSS, embed_png
@@ -197,7 +197,7 @@ def phase2_results(trees: pd.DataFrame, *, fusion: str, c_min_sweep: list[float]
         both = both[np.isfinite(both["wind_kmh"]) & np.isfinite(both["wind_kmh_base"])]
         gain = paired_difference((both["wind_kmh"] - both["station_kmh"]).abs(),
                                  (both["wind_kmh_base"] - both["station_kmh"]).abs(),
-                                 np.unique(both["day"], return_inverse=True)[1], n_boot=n_boot) if len(both) else None
+                                 resampling_groups(both["day"].to_numpy()), n_boot=n_boot) if len(both) else None
         res[str(camp)] = {
             "c_min": c_min, "val_sweep": val_sweep,
             "test_sweep": sweep(test, "station_kmh", "flow_kmh", c_min_sweep, n_boot=n_boot),
@@ -398,8 +398,9 @@ def write_report(ctx: Any, folder: Path) -> dict[str, Any]:
                                        _plot_phase2(trees, p2, cfg.phase2.estimate.fusion, folder)]
     stages = sorted((out / ".stages").glob("*.json"))
     timing = Table("Stages", ["stage", "seconds"], [[p.stem, num(_json(p)["seconds"], 0)] for p in stages])
-    head = (f"windcam bench, size {ctx.size}: every table of Chapter 5 on the simulator, 95 % intervals from a "
-            f"bootstrap over recording days ({n_boot} resamples), the seed's numbers beside ours.")
+    head = (f"windcam bench, size {ctx.size}: every table of Chapter 5 on the simulator, the seed's numbers beside "
+            f"ours. Intervals: 95 % percentile bootstrap ({n_boot} resamples) over recording days, or over blocks "
+            "of consecutive clips or segments where a split has fewer than 8 days.")
     md = "\n".join([f"# windcam bench ({ctx.size})", "", head, "", *[t.markdown() for t in tables],
                     "## Discussion", "", DISCUSSION, "", timing.markdown(), "## Figures", ""]
                    + [f"![{title}](report/{p.relative_to(folder)})" for title, p in figures]) + "\n"
