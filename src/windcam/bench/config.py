@@ -115,8 +115,11 @@ SIZES: dict[str, dict[str, Any]] = {
         "train": {"epoch_clips": 4000, "max_epochs_phase1": 25, "max_epochs_motion": 30, "threads": 2},
         "grid": {"max_epochs": 6},
         "detector": {"epochs": 8, "imgsz": 320, "frame_every_s": 4.0},
-        "phase2": {"sim": {**_PHASE2, "days": 10, "minutes": 0.5, "seed": 905, "width": 640, "height": 360,
-                           "start_date": "2025-07-01", "end_date": "2025-12-31"}},
+        # seed 909: the 8 test days' mean winds span every regime of Table 5.5 (checked on the
+        # day plan, windcam.sim.run.plan_days, before anything was rendered or scored)
+        "phase2": {"sim": {**_PHASE2, "days": 24, "minutes": 0.5, "seed": 909, "width": 640, "height": 360,
+                           "start_date": "2025-07-01", "end_date": "2025-12-31"},
+                   "split": [0.34, 0.33, 0.33]},
     },
     "full": {
         "phase1": {**_PHASE1, "days": 14, "minutes": 60.0,

@@ -231,7 +231,7 @@ def table_5_4(p2: dict[str, Any]) -> Table:
     t = Table("Table 5.4 — Phase 2 ablation, test days, MAE km/h vs station",
               ["configuration"] + [f"{c} MAE" for c in p2] + [f"{c} bias" for c in p2] + ["seed MAE"],
               note="Per-tree rows score every kept tree; segment rows the fused segment. "
-                   + " ".join(f"{c}: fused ÷ per-tree (paired over days) {iv(r['fused_over_per_tree'])}; "
+                   + " ".join(f"{c}: fused ÷ per-tree (paired) {iv(r['fused_over_per_tree'])}; "
                               f"fused − flow baseline (paired) {iv(r['gain_over_flow_baseline_kmh'])} km/h; "
                               f"c_min {r['c_min']:.2f} (chosen on the validation days)."
                               for c, r in p2.items())
@@ -367,6 +367,45 @@ DISCUSSION = (
     "(docs/results.md).")
 
 
+def _verdict(d: dict[str, float] | None) -> str:
+    """How a paired difference (model − baseline) reads: better, worse or indistinguishable."""
+    if not d or d.get("value") is None or not math.isfinite(d.get("ci95_high", math.nan)):
+        return "not measurable"
+    if d["ci95_high"] < 0:
+        return "better than"
+    return "worse than" if d["ci95_low"] > 0 else "indistinguishable from"
+
+
+def findings(out: Path, p2: dict[str, Any], n_boot: int) -> list[str]:
+    """The run's main comparisons in words: against the seed, the floor and the flow baseline."""
+    reg = _eval(out, "train-regressor")
+    floor = (reg.get("floor") or {}).get("mae_kmh", math.nan)
+    clf = _eval(out, "train-classifier")["metrics"]
+    acc, chance = clf["accuracy"]["value"], clf["random_baseline_accuracy"]["value"]
+    lines = [f"Phase 1: the classifier's accuracy is {acc:.1%}, {acc / chance:.1f}× the frequency-proportional "
+             f"random guess ({chance:.1%}); the seed reports 68.1 %, 5.4× its 12.5 % chance."]
+    for stage, name in (("train-regressor", "phase1-cnn regressor"), ("train-motion", "motion-cnn")):
+        m = _eval(out, stage)["metrics"]["mae_kmh"]["value"]
+        gain = _gain_over_flow(out, stage, n_boot)
+        lines.append(f"Phase 1: the {name} has MAE {m:.2f} km/h (seed's CNN: 9.54), {m / floor:.1f}× the label "
+                     f"floor ({floor:.2f}); it is {_verdict(gain)} the flow baseline (paired difference "
+                     f"{iv(gain)} km/h).")
+    for camp, r in p2.items():
+        rows = {a["row"]: a for a in r["ablation"]}
+        main = rows[MAIN_ROW]
+        if not main.get("n"):
+            continue
+        m = main["mae_kmh"]["value"]
+        lines.append(f"Phase 2, {camp}: fused MAE {m:.2f} km/h against the station (seed: 1.56); it is "
+                     f"{_verdict(r['gain_over_flow_baseline_kmh'])} the flow baseline (paired "
+                     f"{iv(r['gain_over_flow_baseline_kmh'])} km/h); fused ÷ per tree {iv(r['fused_over_per_tree'])} "
+                     f"(seed: 1.56 / 2.34 = 0.67).")
+    if len(p2) == 2 and all({a["row"]: a for a in r["ablation"]}[MAIN_ROW].get("n") for r in p2.values()):
+        fixed, moving = ({a["row"]: a for a in r["ablation"]}[MAIN_ROW]["mae_kmh"]["value"] for r in p2.values())
+        lines.append(f"Phase 2: the vehicle's fused MAE is {moving / fixed:.1f}× the fixed camera's on the same wind.")
+    return lines
+
+
 def _departures(cfg: Any) -> Table:
     d = cfg.phase1_data.clip
     t = Table("Departures from the seed in this run", ["setting", "seed", "this run", "effect measured"])
@@ -396,17 +435,23 @@ def write_report(ctx: Any, folder: Path) -> dict[str, Any]:
               table_5_3(p2), table_5_4(p2), table_5_5(p2), table_sweep(p2), table_floor(out), _departures(cfg)]
     figures = _figures(out, folder) + [(p.stem.replace("_", " "), p) for p in
                                        _plot_phase2(trees, p2, cfg.phase2.estimate.fusion, folder)]
-    stages = sorted((out / ".stages").glob("*.json"))
-    timing = Table("Stages", ["stage", "seconds"], [[p.stem, num(_json(p)["seconds"], 0)] for p in stages])
+    from windcam.bench.stages import STAGES
+
+    records = [out / ".stages" / f"{s.name}.json" for s in STAGES if s.name != "report"]
+    timing = Table("Stages (wall seconds of the run that made each one)", ["stage", "seconds"],
+                   [[p.stem, num(_json(p)["seconds"], 0)] for p in records if p.is_file()])
+    found = findings(out, p2, n_boot)
     head = (f"windcam bench, size {ctx.size}: every table of Chapter 5 on the simulator, the seed's numbers beside "
             f"ours. Intervals: 95 % percentile bootstrap ({n_boot} resamples) over recording days, or over blocks "
             "of consecutive clips or segments where a split has fewer than 8 days.")
     md = "\n".join([f"# windcam bench ({ctx.size})", "", head, "", *[t.markdown() for t in tables],
-                    "## Discussion", "", DISCUSSION, "", timing.markdown(), "## Figures", ""]
+                    "## Findings", "", *[f"- {f}" for f in found], "", "## Discussion", "", DISCUSSION, "",
+                    timing.markdown(), "## Figures", ""]
                    + [f"![{title}](report/{p.relative_to(folder)})" for title, p in figures]) + "\n"
     page = (f"<!doctype html><html><head><meta charset='utf-8'><title>windcam bench ({ctx.size})</title>"
             f"<style>{CSS}</style></head><body><h1>windcam bench ({html.escape(ctx.size)})</h1>"
             f"<p>{html.escape(head)}</p>" + "".join(t.html() for t in tables)
+            + "<h2>Findings</h2><ul>" + "".join(f"<li>{html.escape(f)}</li>" for f in found) + "</ul>"
             + f"<h2>Discussion</h2><p>{html.escape(DISCUSSION)}</p>" + timing.html() + "<h2>Figures</h2>"
             + "".join(f"<h3>{html.escape(title)}</h3>{embed_png(p)}" for title, p in figures)
             + "</body></html>\n")
@@ -416,4 +461,4 @@ def write_report(ctx: Any, folder: Path) -> dict[str, Any]:
     write_text_atomic(out / "report.html", page)
     for stage in ("sim-phase1", "sim-phase2-fixed"):
         shutil.copyfile(out / stage / "sim" / "floor.json", folder / f"floor_{stage.removeprefix('sim-')}.json")
-    return {"tables": len(tables), "figures": len(figures)}
+    return {"tables": len(tables), "figures": len(figures), "findings": found}
