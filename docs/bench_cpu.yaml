@@ -152,9 +152,9 @@ phase2:
   sim:
     preset: phase2
     backdrop: null
-    days: 20
+    days: 24
     minutes: 0.5
-    seed: 905
+    seed: 909
     fps: 30.0
     width: 640
     height: 360
@@ -259,9 +259,9 @@ phase2:
     - 3.0
   vehicle_speed_mps: 6.0
   split:
-  - 0.4
-  - 0.3
-  - 0.3
+  - 0.34
+  - 0.33
+  - 0.33
   estimate:
     keep_share: 0.75
     c_min: 0.4
