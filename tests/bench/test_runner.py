@@ -63,3 +63,14 @@ def test_plan_takes_what_a_stage_needs_and_rejects_unknown_names():
     assert [s.name for s in plan(stages, None)] == ["a", "b", "c", "d"]
     with pytest.raises(ConfigError, match=r"unknown bench stage\(s\) nope; the stages are a, b, c, d"):
         plan(stages, ["nope"])
+
+
+def test_rerun_forces_a_stage_and_everything_downstream(tmp_path):
+    calls = []
+    cfg = {"x": 1, "y": {"z": 2}, "w": 0}
+    run_stages(_stages(calls), None, tmp_path, cfg)
+    calls.clear()
+    runs = run_stages(_stages(calls), None, tmp_path, cfg, rerun=["b"])
+    assert calls == ["b", "c"] and [r.status for r in runs] == ["cached", "ran", "ran", "cached"]
+    with pytest.raises(ConfigError, match="unknown bench stage"):
+        run_stages(_stages(calls), None, tmp_path, cfg, rerun=["zz"])

@@ -17,16 +17,19 @@ __all__ = ["SIZES", "BenchConfig", "load_bench_config", "run_bench"]
 
 
 def run_bench(cfg: BenchConfig, out: str | Path, *, size: str = "custom", stages: Iterable[str] | None = None,
-              on_stage: Callable[[str, str], None] | None = None) -> list[StageRun]:
-    """Run the benchmark into ``out``; ``stages`` limits it to those stages and what they need."""
+              rerun: Iterable[str] = (), on_stage: Callable[[str, str], None] | None = None) -> list[StageRun]:
+    """Run the benchmark into ``out``; ``stages`` limits it to those stages and what they need;
+    ``rerun`` runs those stages and everything downstream again even when cached."""
     from windcam._io import write_text_atomic
     from windcam.bench.runner import plan
     from windcam.bench.stages import STAGES, BenchContext
     from windcam.config import dump_config
 
+    rerun = list(rerun)
     plan(STAGES, stages)  # unknown stage names fail before anything is written
+    plan(STAGES, rerun)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out / "bench.yaml", dump_config(cfg))
     return run_stages(STAGES, BenchContext(cfg, out, size), out, cfg.model_dump(mode="json"),
-                      wanted=stages, on_stage=on_stage)
+                      wanted=stages, rerun=rerun, on_stage=on_stage)

@@ -28,7 +28,7 @@ from windcam.errors import ConfigError
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["Stage", "StageRun", "plan", "run_stages", "stage_keys"]
+__all__ = ["Stage", "StageRun", "downstream", "plan", "run_stages", "stage_keys"]
 
 STAGE_DIR = ".stages"
 KEY_FILE = ".stage-key"
@@ -106,16 +106,31 @@ def _prepare(folder: Path, key: str) -> None:
     marker.write_text(key + "\n")
 
 
+def downstream(stages: list[Stage], names: Iterable[str]) -> set[str]:
+    """``names`` and every stage that needs one of them, directly or not."""
+    names = list(names)
+    plan(stages, names)  # unknown names are refused
+    hit = set(names)
+    for s in stages:
+        if any(n in hit for n in s.needs):
+            hit.add(s.name)
+    return hit
+
+
 def run_stages(stages: list[Stage], ctx: Any, out: Path, config: dict[str, Any], *,
-               wanted: Iterable[str] | None = None,
+               wanted: Iterable[str] | None = None, rerun: Iterable[str] = (),
                on_stage: Callable[[str, str], None] | None = None) -> list[StageRun]:
-    """Run (or skip) every planned stage in order; ``on_stage(name, status)`` is told
-    ``start``, ``ran`` or ``cached``."""
+    """Run (or skip) every planned stage in order; ``rerun`` names stages to run again even
+    when cached (with everything downstream: the cache key covers the configuration, not
+    edits to the code); ``on_stage(name, status)`` is told ``start``, ``ran`` or ``cached``."""
     keys = stage_keys(stages, config)
+    forced = downstream(stages, rerun)
     done: list[StageRun] = []
     for s in plan(stages, wanted):
         rec = _record(out, s.name)
-        if rec is not None and rec.get("key") == keys[s.name]:
+        if s.name in forced and (out / s.name).exists():
+            shutil.rmtree(out / s.name)  # a forced stage starts afresh
+        if rec is not None and rec.get("key") == keys[s.name] and s.name not in forced:
             done.append(StageRun(s.name, "cached", float(rec.get("seconds", 0.0)), rec.get("summary", {})))
             if on_stage:
                 on_stage(s.name, "cached")

@@ -23,6 +23,10 @@ def bench(
                       ] = None,
     stages: Annotated[Optional[list[str]], typer.Option("--stages", help="Run only these stages (and what they "
                                                                          "need); repeat the option.")] = None,
+    rerun: Annotated[Optional[list[str]], typer.Option("--rerun", help="Run these stages and everything "
+                                                                       "downstream again even when cached (after "
+                                                                       "editing their code); repeat the option.")
+                     ] = None,
 ) -> None:
     """Simulate, build, train, detect, estimate and report (Chapter 5's tables with intervals)."""
     from windcam.bench import load_bench_config, run_bench
@@ -44,7 +48,7 @@ def bench(
         else:
             console.print(f"{name}: done in {time.perf_counter() - started[name]:.0f} s")
 
-    runs = run_bench(cfg, out, size=size, stages=stages, on_stage=on_stage)
+    runs = run_bench(cfg, out, size=size, stages=stages, rerun=rerun or (), on_stage=on_stage)
     ran = sum(r.status == "ran" for r in runs)
     console.print(f"{ran} stage(s) ran, {len(runs) - ran} cached; report: {out / 'report.html'}"
                   if (out / "report.html").is_file() else f"{ran} stage(s) ran, {len(runs) - ran} cached")
