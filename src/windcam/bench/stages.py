@@ -327,7 +327,7 @@ STAGES: list[Stage] = [
           "Phase-1 clips, 1 s stride, split by day, flow channel"),
     Stage("dataset-phase1-seed", (), ("dataset-phase1",), _dataset_phase1_seed,
           "the same clips with the seed's per-clip min-max flow"),
-    Stage("dataset-phase2", ("phase2.split",), ("sim-phase2-fixed",), _dataset_phase2,
+    Stage("dataset-phase2", ("phase2.split", "phase1_data.clip.clip_s"), ("sim-phase2-fixed",), _dataset_phase2,
           "Phase-2 days: detector / validation / test (Table 4.5)"),
     Stage("train-classifier", _TRAIN_PHASE1, ("dataset-phase1",), _train_classifier,
           "phase1-cnn classifier, test evaluation"),
