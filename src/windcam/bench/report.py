@@ -85,24 +85,28 @@ def _eval(out: Path, stage: str) -> dict[str, Any]:
     return _json(out / stage / "eval" / "metrics.json")
 
 
-def _gain_over_flow(out: Path, stage: str, n_boot: int) -> dict[str, float]:
-    """Paired MAE (model − flow baseline) on the same test clips, days resampled."""
+def _with_flow_baseline(out: Path, stage: str) -> tuple[pd.DataFrame, np.ndarray]:
+    """A stage's test predictions joined with the flow baseline's on the same clips, and the
+    bootstrap groups (days)."""
     model = pd.read_csv(out / stage / "eval" / "predictions.csv")
     base = pd.read_csv(out / "baseline-flow" / "predictions.csv")
-    both = model.merge(base[["filename", "pred_wind_kmh"]], on="filename", suffixes=("", "_base"))
-    groups, _ = block_groups(both["day"].to_numpy())
+    both = model.merge(base[["filename", "pred_wind_kmh"]].rename(columns={"pred_wind_kmh": "base_kmh"}),
+                       on="filename")
+    return both, block_groups(both["day"].to_numpy())[0]
+
+
+def _gain_over_flow(out: Path, stage: str, n_boot: int) -> dict[str, float]:
+    """Paired MAE (model − flow baseline) on the same test clips, days resampled."""
+    both, groups = _with_flow_baseline(out, stage)
     return paired_difference((both["pred_wind_kmh"] - both["wind_kmh"]).abs(),
-                             (both["pred_wind_kmh_base"] - both["wind_kmh"]).abs(), groups, n_boot=n_boot)
+                             (both["base_kmh"] - both["wind_kmh"]).abs(), groups, n_boot=n_boot)
 
 
 def _classifier_gain(out: Path, n_boot: int) -> dict[str, float]:
     """Paired accuracy (classifier − flow baseline's bin) on the same test clips."""
-    model = pd.read_csv(out / "train-classifier" / "eval" / "predictions.csv")
-    base = pd.read_csv(out / "baseline-flow" / "predictions.csv")
-    both = model.merge(base[["filename", "pred_wind_kmh"]], on="filename")
-    groups, _ = block_groups(both["day"].to_numpy())
+    both, groups = _with_flow_baseline(out, "train-classifier")
     hit_model = (both["pred_class_id"] == both["class_id"]).astype(float)
-    hit_base = (class_ids(both["pred_wind_kmh"].to_numpy(), BINS_KMH) == both["class_id"]).astype(float)
+    hit_base = (class_ids(both["base_kmh"].to_numpy(), BINS_KMH) == both["class_id"]).astype(float)
     return paired_difference(hit_model, hit_base, groups, n_boot=n_boot)
 
 
@@ -174,6 +178,11 @@ def table_a_3(out: Path) -> Table:
 
 
 # ------------------------------------------------------------------ Phase 2
+def _by_row(campaign: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """One campaign's ablation rows by title."""
+    return {a["row"]: a for a in campaign["ablation"]}
+
+
 def choose_c_min(trees: pd.DataFrame, values: list[float], n_boot: int) -> tuple[float, list[dict]]:
     """The c_min with the lowest weighted-fusion MAE on the validation days (as the seed chose its
     detection threshold on its validation set), and the validation sweep."""
@@ -217,7 +226,7 @@ def table_5_3(p2: dict[str, Any]) -> Table:
               note=f"Seed: MAE {s['mae_kmh']}, RMSE {s['rmse_kmh']}, MAPE {s['mape_pct']} %, r {s['pearson_r']}, "
                    f"bin accuracy {s['bin_accuracy']:.0%}, N {s['n']} (real footage, NRC vehicle).")
     for camp, r in p2.items():
-        rows = {a["row"]: a for a in r["ablation"]}
+        rows = _by_row(r)
         m, b = rows[MAIN_ROW], rows["segment weighted, flow baseline (isotonic)"]
         if not m.get("n"):
             t.rows.append([camp, "–", "–", "–", "–", "–", "0", "–"])
@@ -236,7 +245,7 @@ def table_5_4(p2: dict[str, Any]) -> Table:
                               f"c_min {r['c_min']:.2f} (chosen on the validation days)."
                               for c, r in p2.items())
                    + f" Seed: the maximum operator's bias +{seed.MAX_BIAS_KMH} km/h.")
-    per = {c: {a["row"]: a for a in r["ablation"]} for c, r in p2.items()}
+    per = {c: _by_row(r) for c, r in p2.items()}
     for title, *_ in ROWS:
         cells = [iv(per[c][title].get("mae_kmh")) for c in p2]
         bias = [f"{per[c][title]['bias_kmh']:+.2f}" if per[c][title].get("n") else "–" for c in p2]
@@ -248,7 +257,7 @@ def table_5_5(p2: dict[str, Any]) -> Table:
     t = Table("Table 5.5 — Phase 2 test MAE by wind regime (segment weighted), km/h",
               ["regime km/h"] + [f"{c} (segments)" for c in p2] + [f"{c} flow baseline" for c in p2]
               + ["seed (segments)"])
-    per = {c: {a["row"]: a for a in r["ablation"]} for c, r in p2.items()}
+    per = {c: _by_row(r) for c, r in p2.items()}
     for name, key, count in REGIMES + [("overall", "mae_kmh", "")]:
         cells, bases = [], []
         for c in p2:
@@ -391,7 +400,7 @@ def findings(out: Path, p2: dict[str, Any], n_boot: int) -> list[str]:
                      f"floor ({floor:.2f}); it is {_verdict(gain)} the flow baseline (paired difference "
                      f"{iv(gain)} km/h).")
     for camp, r in p2.items():
-        rows = {a["row"]: a for a in r["ablation"]}
+        rows = _by_row(r)
         main = rows[MAIN_ROW]
         if not main.get("n"):
             continue
@@ -400,8 +409,8 @@ def findings(out: Path, p2: dict[str, Any], n_boot: int) -> list[str]:
                      f"{_verdict(r['gain_over_flow_baseline_kmh'])} the flow baseline (paired "
                      f"{iv(r['gain_over_flow_baseline_kmh'])} km/h); fused ÷ per tree {iv(r['fused_over_per_tree'])} "
                      f"(seed: 1.56 / 2.34 = 0.67).")
-    if len(p2) == 2 and all({a["row"]: a for a in r["ablation"]}[MAIN_ROW].get("n") for r in p2.values()):
-        fixed, moving = ({a["row"]: a for a in r["ablation"]}[MAIN_ROW]["mae_kmh"]["value"] for r in p2.values())
+    if len(p2) == 2 and all(_by_row(r)[MAIN_ROW].get("n") for r in p2.values()):
+        fixed, moving = (_by_row(r)[MAIN_ROW]["mae_kmh"]["value"] for r in p2.values())
         lines.append(f"Phase 2: the vehicle's fused MAE is {moving / fixed:.1f}× the fixed camera's on the same wind.")
     return lines
 

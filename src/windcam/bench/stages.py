@@ -186,7 +186,8 @@ def _grid(ctx: BenchContext, folder: Path) -> dict[str, Any]:
 
 # ------------------------------------------------------------------ 7 baselines
 def _baseline_flow(ctx: BenchContext, folder: Path) -> dict[str, Any]:
-    """The isotonic flow baseline, fitted on the training days, scored on the test clips."""
+    """The isotonic flow baseline, fitted on the training days, scored on the test clips
+    (and on the validation clips, for Table A.3)."""
     from windcam.clips.labels import BINS_KMH
     from windcam.evaluate.baselines import dataset_flow_features, fit_flow_baseline
     from windcam.evaluate.metrics import block_groups, regression_report
@@ -195,21 +196,20 @@ def _baseline_flow(ctx: BenchContext, folder: Path) -> dict[str, Any]:
     train = dataset_flow_features(ds, "train")
     base = fit_flow_baseline(train["flow_mean"].to_numpy(), train["wind_kmh"].to_numpy())
     write_json_atomic(folder / "flow_baseline.json", base.to_dict())
-    test = dataset_flow_features(ds, "test")
-    pred = base.predict(test["flow_mean"].to_numpy())
-    groups, how = block_groups(test["day"].to_numpy())
-    metrics = regression_report(test["wind_kmh"].to_numpy(), pred, groups, train_mean_kmh=float(train["wind_kmh"]
-                                .mean()), bins_kmh=BINS_KMH, n_boot=ctx.cfg.n_boot)
-    write_json_atomic(folder / "metrics.json", {"model": "flow-isotonic", "resampling": how, "metrics": metrics})
-    val = dataset_flow_features(ds, "val")
-    if len(val):
-        val_groups, val_how = block_groups(val["day"].to_numpy())
-        val_metrics = regression_report(val["wind_kmh"].to_numpy(), base.predict(val["flow_mean"].to_numpy()),
-                                        val_groups, train_mean_kmh=float(train["wind_kmh"].mean()),
-                                        bins_kmh=BINS_KMH, n_boot=ctx.cfg.n_boot)
-        write_json_atomic(folder / "metrics_val.json", {"model": "flow-isotonic", "resampling": val_how,
-                                                         "metrics": val_metrics})
-    out = test[["filename", "day", "wind_kmh", "flow_mean"]].assign(pred_wind_kmh=pred.round(4))
+    scored = {}
+    for split, name in (("test", "metrics.json"), ("val", "metrics_val.json")):
+        clips = dataset_flow_features(ds, split)
+        if not len(clips):
+            continue
+        pred = base.predict(clips["flow_mean"].to_numpy())
+        groups, how = block_groups(clips["day"].to_numpy())
+        metrics = regression_report(clips["wind_kmh"].to_numpy(), pred, groups,
+                                    train_mean_kmh=float(train["wind_kmh"].mean()), bins_kmh=BINS_KMH,
+                                    n_boot=ctx.cfg.n_boot)
+        write_json_atomic(folder / name, {"model": "flow-isotonic", "resampling": how, "metrics": metrics})
+        scored[split] = (clips.assign(pred_wind_kmh=pred.round(4)), metrics)
+    test, metrics = scored["test"]
+    out = test[["filename", "day", "wind_kmh", "flow_mean", "pred_wind_kmh"]]
     write_text_atomic(folder / "predictions.csv", out.to_csv(index=False, lineterminator="\n"))
     return {"mae_kmh": metrics["mae_kmh"]["value"], "knots": int(base.feature_knots.size)}
 

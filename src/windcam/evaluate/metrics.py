@@ -79,15 +79,6 @@ def bootstrap(values: np.ndarray, groups: np.ndarray, metrics: dict[str, Callabl
 
 
 # ------------------------------------------------------------------ classification
-def _macro_f1(cm: np.ndarray) -> float:
-    tp = np.diag(cm)
-    pred, true = cm.sum(axis=0), cm.sum(axis=1)
-    denom = pred + true
-    f1 = np.where(denom > 0, 2 * tp / np.where(denom > 0, denom, 1), 0.0)
-    present = (true + pred) > 0  # as sklearn with labels= all classes and zero_division=0
-    return float(f1.sum() / cm.shape[0]) if present.any() else math.nan
-
-
 def _class_precision(cm: np.ndarray, c: int) -> float:
     return float(cm[c, c] / cm[:, c].sum()) if cm[:, c].sum() else 0.0
 
@@ -103,6 +94,11 @@ def _class_f1(cm: np.ndarray, c: int) -> float:
 
 def _of_sums(fn: Callable[[np.ndarray, int], float], k: int, c: int, s: np.ndarray) -> float:
     return fn(s[: k * k].reshape(k, k), c)
+
+
+def _macro_f1(cm: np.ndarray) -> float:
+    present = (cm.sum(axis=0) + cm.sum(axis=1)) > 0  # as sklearn with labels= all classes and zero_division=0
+    return float(np.mean([_class_f1(cm, c) for c in range(cm.shape[0])])) if present.any() else math.nan
 
 
 #: Per-class metrics of a confusion matrix (rows true, columns predicted), as sklearn's
