@@ -24,7 +24,7 @@ from windcam.errors import ConfigError
 from windcam.sim.build import finish_scene, rng_for, scene_trees, session_look, session_spec
 from windcam.sim.config import SimConfig
 from windcam.sim.scene import CameraPath, Projection, Scene
-from windcam.sim.sprites import TreeSprite, farthest_points, flutter_fields, patch_fields
+from windcam.sim.sprites import TreeSprite, bend_fields, farthest_points, flutter_fields, patch_fields
 from windcam.sim.trees import REF_CROWN_PX, SPECIES
 
 if TYPE_CHECKING:
@@ -127,7 +127,8 @@ def photo_sprites(rgb: np.ndarray, mask: np.ndarray, rng: np.random.Generator, *
         base = (x + w / 2 - x0, float(y + h - y0))
         hc, wc = (y1 - y0) // coarse, (x1 - x0) // coarse
         yy = (np.arange(hc, dtype=np.float32) * coarse + coarse / 2)[:, None]
-        sway = np.broadcast_to(np.clip((base[1] - yy) / crown_h, 0, 1.2) ** 2, (hc, wc)).astype(np.float32)
+        xx = (np.arange(wc, dtype=np.float32) * coarse + coarse / 2)[None, :]
+        sway, tilt = bend_fields((base[1] - yy) / crown_h, xx - base[0], crown_h)
         support = cv2.resize(cv2.dilate(comp, np.ones((5, 5), np.uint8)), (wc, hc), interpolation=cv2.INTER_AREA)
         support = cv2.GaussianBlur(support, (0, 0), 1.0)
         ys, xs = np.nonzero(comp > 0)
@@ -136,8 +137,8 @@ def photo_sprites(rgb: np.ndarray, mask: np.ndarray, rng: np.random.Generator, *
         k = int(np.clip(round(area / (np.pi * (sp.patch_frac * crown_h / 2) ** 2)), 2, 14))
         patches = patch_fields(farthest_points(pts, k, rng), (hc, wc), coarse, 0.3 * sp.patch_frac * crown_h, support)
         flutter = flutter_fields(rng, support, max(sp.leaf_frac * crown_h * 1.5 / coarse, 0.8))
-        sprite = TreeSprite(rgba, base, (x - x0, y - y0, x + w - x0, y + h - y0), crown_h / REF_CROWN_PX, sway, patches,
-                            flutter, coarse)
+        sprite = TreeSprite(rgba, base, (x - x0, y - y0, x + w - x0, y + h - y0), crown_h / REF_CROWN_PX, sway, tilt,
+                            patches, flutter, coarse)
         out.append((sprite, (x0, y0)))
     return out
 

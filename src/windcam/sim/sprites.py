@@ -17,9 +17,10 @@ import cv2
 import numpy as np
 
 from windcam.sim.look import LIGHTS, Light
-from windcam.sim.trees import N_FLUTTER, REF_CROWN_PX, Species, TreeMotion
+from windcam.sim.trees import FLUTTER_COHERENT, MODE_EXPONENT, N_FLUTTER, REF_CROWN_PX, Species, TreeMotion
 
-__all__ = ["TreeSprite", "displacement", "farthest_points", "flutter_fields", "make_sprite", "patch_fields"]
+__all__ = ["TreeSprite", "bend_fields", "displacement", "farthest_points", "flutter_fields", "make_sprite",
+           "patch_fields"]
 
 
 @dataclass(frozen=True)
@@ -37,7 +38,11 @@ class TreeSprite:
     scale : float
         Crown height / reference crown height (converts reference px to sprite px).
     sway_shape : ndarray, float32, shape (h/q, w/q)
-        Cantilever mode shape (0 at the trunk base, 1 at the crown top), coarse grid.
+        Sway mode shape (0 at the trunk base, 1 at the crown top), coarse grid.
+    tilt_shape : ndarray, float32, shape (h/q, w/q)
+        Vertical displacement (down positive) per unit of crown-tip deflection: the bent
+        stem's cross-sections rotate, so the crown rocks — cells right of the stem go down
+        as the tree bends right (see :func:`bend_fields`), coarse grid.
     patch_fields : ndarray, float32, shape (k, h/q, w/q)
         Where each branch / leaf-cluster patch's motion applies (soft partition of the
         crown), coarse grid.
@@ -52,6 +57,7 @@ class TreeSprite:
     crown_xyxy: tuple[int, int, int, int]
     scale: float
     sway_shape: np.ndarray
+    tilt_shape: np.ndarray
     patch_fields: np.ndarray
     flutter_fields: np.ndarray
     coarse: int
@@ -339,6 +345,33 @@ def patch_fields(centres: np.ndarray, shape: tuple[int, int], coarse: int, sigma
     return (w * support[None]).astype(np.float32)
 
 
+def bend_fields(height: np.ndarray, x_px: np.ndarray, tree_h_px: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sway mode shape and crown tilt on a coarse grid.
+
+    Parameters
+    ----------
+    height : ndarray, shape (hc, 1)
+        Height above the trunk base ÷ the tree's height (0 at the base, 1 at the top).
+    x_px : ndarray, shape (1, wc)
+        Horizontal offset from the stem axis, px (right positive).
+    tree_h_px : float
+        The tree's height, px (the ``height`` unit).
+
+    Returns
+    -------
+    sway, tilt : ndarray, float32, shape (hc, wc)
+        ``height^p`` (p = ``MODE_EXPONENT``), the horizontal displacement per unit tip
+        deflection; and ``x · dφ/dz = x · p · height^(p-1) / tree_h_px``, the vertical
+        displacement (down positive) of plane sections rotating with the bent stem.
+    """
+    h = np.clip(height, 0.0, 1.2)
+    p = MODE_EXPONENT
+    shape = np.broadcast_shapes(h.shape, x_px.shape)
+    sway = np.broadcast_to(h**p, shape).astype(np.float32)
+    tilt = (x_px * p * h ** (p - 1) / max(tree_h_px, 1.0)).astype(np.float32)
+    return sway, np.broadcast_to(tilt, shape).astype(np.float32)
+
+
 def farthest_points(points: np.ndarray, k: int, rng: np.random.Generator) -> np.ndarray:
     """``k`` well-spread points of ``points`` (farthest-point sampling)."""
     chosen = [int(rng.integers(0, len(points)))]
@@ -350,12 +383,13 @@ def farthest_points(points: np.ndarray, k: int, rng: np.random.Generator) -> np.
 
 
 def _fields(rng: np.random.Generator, species: Species, fr: _Frame, alpha: np.ndarray, tips: list[_Tip],
-            coarse: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Sway mode shape, patch partition and flutter fields on the coarse grid."""
+            coarse: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Sway mode shape, tilt, patch partition and flutter fields on the coarse grid."""
     hc, wc = fr.h // coarse, fr.w // coarse
     yy = (np.arange(hc, dtype=np.float32) * coarse + coarse / 2)[:, None]
-    height = np.clip((fr.base_y - yy) / (fr.crown_h + fr.trunk_h), 0.0, 1.2)
-    sway = np.broadcast_to(height**2, (hc, wc)).astype(np.float32)
+    xx = (np.arange(wc, dtype=np.float32) * coarse + coarse / 2)[None, :]
+    tree_h = fr.crown_h + fr.trunk_h
+    sway, tilt = bend_fields((fr.base_y - yy) / tree_h, xx - fr.cx, tree_h)
     crown_bottom = fr.base_y - fr.trunk_h
     support = np.broadcast_to(np.clip((crown_bottom + 0.05 * fr.crown_h - yy) / (0.2 * fr.crown_h), 0, 1),
                               (hc, wc)).astype(np.float32)
@@ -368,16 +402,17 @@ def _fields(rng: np.random.Generator, species: Species, fr: _Frame, alpha: np.nd
         centres = farthest_points(tip_arr, k, rng)
     patches = patch_fields(centres, (hc, wc), coarse, 0.3 * species.patch_frac * fr.crown_h, support)
     flutter = flutter_fields(rng, support, max(species.leaf_frac * fr.crown_h * 1.5 / coarse, 0.8))
-    return sway, patches, flutter
+    return sway, tilt, patches, flutter
 
 
 def flutter_fields(rng: np.random.Generator, support: np.ndarray, sigma: float) -> np.ndarray:
-    """``N_FLUTTER`` smooth unit-RMS random fields (Gaussian blur ``sigma`` coarse cells)
-    times ``support``, shape (N_FLUTTER, h/q, w/q) float32."""
+    """``N_FLUTTER`` flutter fields, shape (N_FLUTTER, h/q, w/q) float32: a smooth unit-RMS
+    random field (Gaussian blur ``sigma`` coarse cells) plus ``FLUTTER_COHERENT`` (the part
+    of the flutter the whole crown shares), times ``support``."""
     out = []
     for _ in range(N_FLUTTER):
         f = cv2.GaussianBlur(rng.standard_normal(support.shape).astype(np.float32), (0, 0), sigma)
-        out.append(f / max(float(f.std()), 1e-6) * support)
+        out.append((f / max(float(f.std()), 1e-6) + FLUTTER_COHERENT) * support)
     return np.stack(out).astype(np.float32)
 
 
@@ -399,16 +434,16 @@ def make_sprite(rng: np.random.Generator, species: Species, *, crown_px: float, 
         _draw_foliage(rng, species, dfr, sil, canvas, tips, leaf_density, light)
     rgba = canvas.rgba((fr.w, fr.h))
     tips = [(x / ss, y / ss, k) for x, y, k in tips]
-    sway, patches, flutter = _fields(rng, species, fr, rgba[..., 3], tips, coarse)
+    sway, tilt, patches, flutter = _fields(rng, species, fr, rgba[..., 3], tips, coarse)
     return TreeSprite(rgba, (fr.cx, fr.base_y), _crown_box(fr, rgba[..., 3], species), crown_px / REF_CROWN_PX,
-                      sway, patches, flutter, coarse)
+                      sway, tilt, patches, flutter, coarse)
 
 
 def displacement(sprite: TreeSprite, motion: TreeMotion, i: int) -> tuple[np.ndarray, np.ndarray]:
     """Coarse displacement fields (sprite px) of frame ``i``: (dx, dy), each (h/q, w/q) float32."""
     s = np.float32(sprite.scale)
     dx = sprite.sway_shape * np.float32(motion.crown_dx[i] * s)
-    dy = sprite.sway_shape * np.float32(motion.crown_dy[i] * s)
+    dy = sprite.sway_shape * np.float32(motion.crown_dy[i] * s) + sprite.tilt_shape * np.float32(motion.crown_dx[i] * s)
     k = min(sprite.patch_fields.shape[0], motion.patch_dx.shape[0])
     if k:
         dx += np.tensordot(motion.patch_dx[:k, i].astype(np.float32) * s, sprite.patch_fields[:k], axes=1)

@@ -9,14 +9,20 @@ crown height in the image):
   where leaves do not yet streamline) times the crown's drag
   area, which grows with leaf density (bare branches keep ~35 %), for the tree's wind plus
   canopy-scale gusts (Kaimal, L = 25 m, intensity 0.2). The load's mean is a static
-  downwind bend — the lean, growing as U^(2+V) — and its turbulent part the sway;
+  downwind bend — the lean, growing as U^(2+V) — and its turbulent part the sway. The
+  crown bends with the mode shape (height / tree height)^2.3 (``MODE_EXPONENT``), and its
+  cross-sections rotate with the bent stem, so the crown rocks: the side the tree bends
+  towards goes down, the other up (``sprites.bend_fields``);
 * **patches**: branches and leaf clusters, each covering 0.2–0.4 crown heights, move
   relative to the crown. Each is a heavily damped oscillator (0.4–1.5 Hz by species, ζ 0.25–0.45)
   driven by the drag of its *own* gusts: the tree's wind plus small-scale Kaimal turbulence
   (length scale 12 m, σ = 0.2·U) drawn independently per patch, so patches move with random phases,
   slowly and broadband, never as tones;
-* **flutter**: leaf-scale motion, band-limited noise (flat to 2.5 + 0.05·U Hz, f^-2 to 3× that, then f^-4)
-  whose amplitude grows as U^0.8 from ~5 km/h and stays well below the sway.
+* **flutter**: leaf-scale motion, band-limited noise (flat to 2.5 + 0.01·U Hz, f^-2 to 3× that, then f^-4)
+  whose amplitude grows as U^0.8 from ~5 km/h and stays well below the sway; a part of it
+  (``FLUTTER_COHERENT``) is common to the whole crown — leaves moving in step as a gust
+  front passes — which gives the crown's mean motion the broadband tail above 1 Hz that
+  real crowns show.
 
 Gains are set so the motion follows the Beaufort land descriptions: near-still below
 5 km/h (< 1 px at 3 km/h), leaves and twigs in constant motion at 12–19, small branches
@@ -50,7 +56,13 @@ CANOPY_TI = 0.2
 CANOPY_L_M = 25.0
 #: Leaf flutter band edge: ``FLUTTER_CUTOFF_HZ + FLUTTER_CUTOFF_PER_KMH · U`` Hz.
 FLUTTER_CUTOFF_HZ = 2.5
-FLUTTER_CUTOFF_PER_KMH = 0.05
+FLUTTER_CUTOFF_PER_KMH = 0.01
+#: Part of the flutter common to the whole crown (leaves moving in step under a gust
+#: front), relative to the unit-RMS leaf-scale fields.
+FLUTTER_COHERENT = 0.4
+#: Sway mode shape: displacement ∝ (height / tree height)^MODE_EXPONENT — steeper than a
+#: uniform cantilever's parabola, because the upper crown's thinner stem and branches bend too.
+MODE_EXPONENT = 2.3
 #: Flutter fields per tree (unit-RMS random fields, see ``sprites``).
 N_FLUTTER = 4
 #: Above ``FLUTTER_ROLLOFF`` × the band edge the flutter spectrum falls as f^-4.
