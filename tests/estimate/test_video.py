@@ -1,5 +1,7 @@
 """The estimate end to end on a small simulated multi-tree video, with a tiny motion model
-and the training-free detector (the shipped models are tested elsewhere)."""
+and the shipped detector on ONNX Runtime (the shipped motion models are tested elsewhere;
+the training-free detector loses crowns of simulated phase2 scenes in some frames, which
+issue #11 records, so it would make this test about the detector)."""
 
 import json
 
@@ -13,8 +15,8 @@ from windcam.estimate.video import estimate_video
 
 
 def test_estimate_writes_every_output(tiny_motion_model, phase2_video, tmp_path):
-    result = estimate_video(phase2_video, tmp_path / "e", model=tiny_motion_model, detector="vegetation",
-                            backend="torch", cfg=EstimateConfig(c_min=0.0))
+    result = estimate_video(phase2_video, tmp_path / "e", model=tiny_motion_model, detector="default",
+                            detector_backend="onnx", backend="torch", cfg=EstimateConfig(c_min=0.0))
     seg = pd.read_csv(tmp_path / "e" / "segments.csv")
     assert list(seg.columns) == ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]
     assert len(seg) == 2  # 6 s holds two disjoint 2.7 s segments
