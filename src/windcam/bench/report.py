@@ -95,6 +95,10 @@ def _with_flow_baseline(out: Path, stage: str) -> tuple[pd.DataFrame, np.ndarray
     return both, block_groups(both["day"].to_numpy())[0]
 
 
+#: The Phase-1 regression stages scored against the flow baseline (Table 5.2, findings).
+PHASE1_REGRESSORS = ("train-regressor", "train-motion", "train-motion-grey", "train-motion-seed")
+
+
 def _gain_over_flow(out: Path, stage: str, n_boot: int) -> dict[str, float]:
     """Paired MAE (model − flow baseline) on the same test clips, days resampled."""
     both, groups = _with_flow_baseline(out, stage)
@@ -126,7 +130,7 @@ def table_5_1(out: Path) -> Table:
     return t
 
 
-def table_5_2(out: Path, n_boot: int) -> Table:
+def table_5_2(out: Path, n_boot: int, gains: dict[str, dict[str, float]]) -> Table:
     clf, reg = _eval(out, "train-classifier"), _eval(out, "train-regressor")
     base = _json(out / "baseline-flow" / "metrics.json")["metrics"]
     t = Table("Table 5.2 — Phase 1, test clips",
@@ -155,7 +159,7 @@ def table_5_2(out: Path, n_boot: int) -> Table:
                                    ("train-motion-seed", "motion-cnn, seed's min-max flow", "")):
         m = _eval(out, stage)["metrics"]
         t.rows.append([name, iv(m["bin_accuracy"], 1, 100), iv(m["mae_kmh"]), iv(m["rmse_kmh"]), iv(m["r2"]),
-                       iv(_gain_over_flow(out, stage, n_boot)), seed_cell])
+                       iv(gains[stage]), seed_cell])
     floor = _eval(out, "train-regressor").get("floor")
     if floor:
         t.rows.append(["label-noise floor (station vs true wind, same clips)", "", num(floor.get("mae_kmh")),
@@ -385,7 +389,7 @@ def _verdict(d: dict[str, float] | None) -> str:
     return "worse than" if d["ci95_low"] > 0 else "indistinguishable from"
 
 
-def findings(out: Path, p2: dict[str, Any], n_boot: int) -> list[str]:
+def findings(out: Path, p2: dict[str, Any], gains: dict[str, dict[str, float]]) -> list[str]:
     """The run's main comparisons in words: against the seed, the floor and the flow baseline."""
     reg = _eval(out, "train-regressor")
     floor = (reg.get("floor") or {}).get("mae_kmh", math.nan)
@@ -395,7 +399,7 @@ def findings(out: Path, p2: dict[str, Any], n_boot: int) -> list[str]:
              f"random guess ({chance:.1%}); the seed reports 68.1 %, 5.4× its 12.5 % chance."]
     for stage, name in (("train-regressor", "phase1-cnn regressor"), ("train-motion", "motion-cnn")):
         m = _eval(out, stage)["metrics"]["mae_kmh"]["value"]
-        gain = _gain_over_flow(out, stage, n_boot)
+        gain = gains[stage]
         lines.append(f"Phase 1: the {name} has MAE {m:.2f} km/h (seed's CNN: 9.54), {m / floor:.1f}× the label "
                      f"floor ({floor:.2f}); it is {_verdict(gain)} the flow baseline (paired difference "
                      f"{iv(gain)} km/h).")
@@ -440,7 +444,8 @@ def write_report(ctx: Any, folder: Path) -> dict[str, Any]:
     trees = pd.read_csv(out / "phase2" / "trees.csv")
     p2 = phase2_results(trees, fusion=cfg.phase2.estimate.fusion, c_min_sweep=cfg.phase2.c_min_sweep, n_boot=n_boot)
     write_json_atomic(folder / "results.json", {"phase2": p2})
-    tables = [table_4_5(out), table_5_1(out), table_5_2(out, n_boot), table_a_3(out), table_detector(out),
+    gains = {stage: _gain_over_flow(out, stage, n_boot) for stage in PHASE1_REGRESSORS}
+    tables = [table_4_5(out), table_5_1(out), table_5_2(out, n_boot, gains), table_a_3(out), table_detector(out),
               table_5_3(p2), table_5_4(p2), table_5_5(p2), table_sweep(p2), table_floor(out), _departures(cfg)]
     figures = _figures(out, folder) + [(p.stem.replace("_", " "), p) for p in
                                        _plot_phase2(trees, p2, cfg.phase2.estimate.fusion, folder)]
@@ -449,7 +454,7 @@ def write_report(ctx: Any, folder: Path) -> dict[str, Any]:
     records = [out / ".stages" / f"{s.name}.json" for s in STAGES if s.name != "report"]
     timing = Table("Stages (wall seconds of the run that made each one)", ["stage", "seconds"],
                    [[p.stem, num(_json(p)["seconds"], 0)] for p in records if p.is_file()])
-    found = findings(out, p2, n_boot)
+    found = findings(out, p2, gains)
     head = (f"windcam bench, size {ctx.size}: every table of Chapter 5 on the simulator, the seed's numbers beside "
             f"ours. Intervals: 95 % percentile bootstrap ({n_boot} resamples) over recording days, or over blocks "
             "of consecutive clips or segments where a split has fewer than 8 days.")
