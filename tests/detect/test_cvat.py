@@ -1,6 +1,8 @@
 import shutil
 import zipfile
 
+import cv2
+import numpy as np
 import pytest
 import yaml
 
@@ -79,3 +81,17 @@ def test_source_key_from_names_and_sidecars(tmp_path):
     assert source_key(img) == "9999-99-99|frame_0001"
     img.with_suffix(".json").write_text('{"time_utc": "2024-05-01T10:00:00Z", "video": "/v/cam9.mp4"}')
     assert source_key(img) == "2024-05-01|cam9"
+
+
+def test_read_split_of_a_relative_data_yaml_without_path(tmp_path, monkeypatch):
+    """A data.yaml named by a relative path, with no ``path`` key: splits are relative to
+    its folder (this once looked in ``folder/folder/images``)."""
+    (tmp_path / "ds" / "images" / "test").mkdir(parents=True)
+    (tmp_path / "ds" / "labels" / "test").mkdir(parents=True)
+    cv2.imwrite(str(tmp_path / "ds" / "images" / "test" / "a.jpg"), np.zeros((8, 8, 3), np.uint8))
+    (tmp_path / "ds" / "labels" / "test" / "a.txt").write_text("0 0.5 0.5 0.25 0.5\n")
+    (tmp_path / "ds" / "heldout.yaml").write_text("test: [images/test]\nnames:\n  0: tree\n")
+    monkeypatch.chdir(tmp_path)
+    (image,) = read_split("ds/heldout.yaml", "test")
+    assert image.image.name == "a.jpg"
+    assert image.normalized.tolist() == [[0.5, 0.5, 0.25, 0.5]]

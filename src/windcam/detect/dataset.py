@@ -96,9 +96,9 @@ def _split_dirs(data_yaml: Path, split: str) -> list[Path]:
     if not isinstance(data, dict) or split not in data:
         have = sorted(k for k in (data or {}) if k in ("train", "val", "test"))
         raise DetectorError(f"detector dataset {data_yaml} has no '{split}' split (it has: {', '.join(have)})")
-    root = Path(data.get("path") or data_yaml.parent)
-    if not root.is_absolute():
-        root = data_yaml.parent / root
+    root = data_yaml.parent
+    if data.get("path"):  # a relative path is relative to the data.yaml's folder
+        root = Path(data["path"]) if Path(data["path"]).is_absolute() else data_yaml.parent / data["path"]
     entries = data[split] if isinstance(data[split], list) else [data[split]]
     return [p if p.is_absolute() else root / p for p in map(Path, entries)]
 
