@@ -28,9 +28,21 @@ def test_estimate_writes_every_output(tiny_motion_model, phase2_video, tmp_path)
     assert (trees.groupby("segment").size().to_numpy() == seg["n_trees"].to_numpy()).all()
     meta = json.loads((tmp_path / "e" / "segments.json").read_text())
     assert len(meta["segments"]) == 2 and meta["segments"][0]["trees"]
+    assert meta["moving_share"] == 0.0 and "Moving camera" not in (tmp_path / "e" / "report.html").read_text()
     with av.open(str(tmp_path / "e" / "annotated.mp4")) as c:
         assert sum(1 for _ in c.decode(video=0)) == 40  # the 20 sampled frames of each segment
     assert len(result.segments) == 2
+
+
+def test_trees_seen_from_a_moving_camera_are_flagged(tiny_motion_model, phase2_video, tmp_path, caplog):
+    """The shipped model misreads moving-camera trees (docs/results.md): the log, segments.json
+    and the report say how many of the trees read were seen so."""
+    estimate_video(phase2_video, tmp_path / "m", model=tiny_motion_model, detector="default",
+                   detector_backend="onnx", backend="torch", annotate=False,
+                   cfg=EstimateConfig(c_min=0.0, camera="moving"))
+    assert json.loads((tmp_path / "m" / "segments.json").read_text())["moving_share"] == 1.0
+    assert "Moving camera:</b> 100%" in (tmp_path / "m" / "report.html").read_text()
+    assert any("moving camera" in r.getMessage() for r in caplog.records if r.levelname == "WARNING")
 
 
 def test_segments_without_trees_say_why(tiny_motion_model, tmp_path):

@@ -144,7 +144,12 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     write_text_atomic(out / "segments.csv", segments[columns].to_csv(index=False, lineterminator="\n"))
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
     meta = {"video": str(video), "model": str(model), "detector": str(detector), "fusion": cfg.fusion,
-            "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames}
+            "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
+            "moving_share": moving_share(trees)}
+    if meta["moving_share"] > 0:
+        logger.warning("%s: %.0f%% of the trees read were seen from a moving camera; the shipped motion model "
+                       "reads those far too high (docs/results.md, 'The vehicle')", video,
+                       100 * meta["moving_share"])
     by_segment: dict[int, list[dict]] = {}
     for t in tree_rows:
         by_segment.setdefault(t["segment"], []).append(t)
@@ -185,6 +190,11 @@ def estimate_videos(videos: list[str | Path], out: str | Path, *, workers: int |
             if progress is not None:
                 progress(ProgressUpdate("videos", done, len(futures)))
         return [f.result() for f in futures]
+
+
+def moving_share(trees: pd.DataFrame) -> float:
+    """Share of the trees read (``trees.csv`` rows) whose window followed a moving camera."""
+    return float((trees["camera"] == "moving").mean()) if len(trees) else 0.0
 
 
 def _with_station(segments: pd.DataFrame, station: list[str], start: pd.Timestamp | None, clip_s: float,

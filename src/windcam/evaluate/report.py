@@ -13,7 +13,7 @@ __all__ = ["CSS", "embed_png", "interval_table", "render_report"]
 CSS = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}
 th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}img{max-width:100%}
-.note{color:#555;font-size:0.9em}"""
+.note{color:#555;font-size:0.9em}.warn{background:#fff3cd;border:1px solid #e0c36a;padding:6px 10px}"""
 
 
 def _fmt(v: Any) -> str:
