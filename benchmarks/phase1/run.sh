@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The CPU-sized Phase-1 benchmark of docs/results.md: simulate, build, train (classifier and
 # regressor, Table 4.4 recipe), evaluate on the test days with the label-noise floor.
-#   bash benchmarks/phase1/run.sh OUT_DIR        (~1.5 h on 2 cores; every step resumes)
+#   bash benchmarks/phase1/run.sh OUT_DIR        (~2 h on 2 cores; every step resumes)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 out="$(mkdir -p "${1:?usage: run.sh OUT_DIR}" && cd "$1" && pwd)"

@@ -49,7 +49,7 @@ class SimConfig(StageConfig):
                            "vehicle-turns: phase2 with turns and speed changes; photo: animate the vegetation of "
                            "a real still (backdrop).")
     backdrop: Path | None = Field(None, description="photo preset: an image, or a video whose first frame is used.")
-    days: int = Field(3, ge=1, le=400, description="Recording days (non-consecutive, across the season).")
+    days: int = Field(3, ge=1, le=2000, description="Recording days (non-consecutive, across the season).")
     minutes: float = Field(3.0, gt=0, le=240, description="Length of each day's session, minutes.")
     seed: int = Field(42, ge=0, description="Seed of every random choice.")
     fps: float | None = Field(None, gt=0, le=240, description="Frame rate; default: drawn per session from "
