@@ -35,14 +35,23 @@ def test_estimate_writes_every_output(tiny_motion_model, phase2_video, tmp_path)
 
 
 def test_trees_seen_from_a_moving_camera_are_flagged(tiny_motion_model, phase2_video, tmp_path, caplog):
-    """The shipped model misreads moving-camera trees (docs/results.md): the log, segments.json
-    and the report say how many of the trees read were seen so."""
-    estimate_video(phase2_video, tmp_path / "m", model=tiny_motion_model, detector="default",
-                   detector_backend="onnx", backend="torch", annotate=False,
-                   cfg=EstimateConfig(c_min=0.0, camera="moving"))
-    assert json.loads((tmp_path / "m" / "segments.json").read_text())["moving_share"] == 1.0
+    """The shipped model misreads moving-camera trees (docs/results.md): with it, the log,
+    segments.json and the report say how many of the trees read were seen so; a model of
+    one's own gets the share but no warning."""
+    cfg = EstimateConfig(c_min=0.0, camera="moving")
+    estimate_video(phase2_video, tmp_path / "m", model="default", detector="default", detector_backend="onnx",
+                   annotate=False, cfg=cfg)
+    meta = json.loads((tmp_path / "m" / "segments.json").read_text())
+    assert meta["moving_share"] == 1.0 and meta["shipped_model"]
     assert "Moving camera:</b> 100%" in (tmp_path / "m" / "report.html").read_text()
     assert any("moving camera" in r.getMessage() for r in caplog.records if r.levelname == "WARNING")
+    caplog.clear()
+    estimate_video(phase2_video, tmp_path / "own", model=tiny_motion_model, detector="default",
+                   detector_backend="onnx", backend="torch", annotate=False, cfg=cfg)
+    meta = json.loads((tmp_path / "own" / "segments.json").read_text())
+    assert meta["moving_share"] == 1.0 and not meta["shipped_model"]
+    assert "Moving camera" not in (tmp_path / "own" / "report.html").read_text()
+    assert not any("moving camera" in r.getMessage() for r in caplog.records)
 
 
 def test_segments_without_trees_say_why(tiny_motion_model, tmp_path):

@@ -64,11 +64,11 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
         summary += "<p>Without an estimate: " + ", ".join(
             f"{html.escape(str(r))} ({c})" for r, c in reasons.items()) + ".</p>"
     body = summary
-    if meta.get("moving_share", 0) > 0:
+    if meta.get("moving_share", 0) > 0 and meta.get("shipped_model"):
         body += (f'<p class="warn"><b>Moving camera:</b> {meta["moving_share"]:.0%} of the trees read here were '
                  "seen from a moving camera (their windows follow the box). The shipped motion model was "
-                 "trained on tripod footage and reads such trees far too high (on simulated drives 4–6× the "
-                 "fixed camera's error, docs/results.md); treat these estimates as unvalidated.</p>")
+                 "trained on tripod footage and reads such trees far too high (on simulated drives about 5× "
+                 "the fixed camera's error, docs/results.md); treat these estimates as unvalidated.</p>")
     if metrics is not None:
         body += (f"<h2>Against the station</h2><p>{metrics['segments']} segments with a station label; "
                  f"intervals: bootstrap over {html.escape(metrics['resampling'])}.</p>"

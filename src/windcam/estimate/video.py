@@ -84,7 +84,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`).
     """
     from windcam.models.backend import open_backend
-    from windcam.models.shipped import resolve_motion_model
+    from windcam.models.shipped import MOTION_ASSETS, resolve_motion_model
 
     cfg = cfg or EstimateConfig()
     video, out = Path(video), Path(out)
@@ -146,7 +146,8 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     meta = {"video": str(video), "model": str(model), "detector": str(detector), "fusion": cfg.fusion,
             "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
             "moving_share": moving_share(trees)}
-    if meta["moving_share"] > 0:
+    meta["shipped_model"] = Path(model).resolve().parent == MOTION_ASSETS
+    if meta["moving_share"] > 0 and meta["shipped_model"]:
         logger.warning("%s: %.0f%% of the trees read were seen from a moving camera; the shipped motion model "
                        "reads those far too high (docs/results.md, 'The vehicle')", video,
                        100 * meta["moving_share"])
