@@ -27,6 +27,7 @@ from windcam.clips.spec import ClipSpec
 from windcam.estimate.windows import crop_windows
 from windcam.sim import read_truth
 from windcam.video.names import parse_start_utc
+from windcam.video.writer import VideoWriter
 
 SIZE = 224
 
@@ -68,7 +69,7 @@ def write_pieces(video: Path, truth: pd.DataFrame, out: Path, *, spec: ClipSpec,
         for j, (_, a, win) in enumerate(todo):
             for i in range(a, a + len(win)):
                 by_frame.setdefault(i, []).append(j)
-        writers: dict[int, tuple] = {}
+        writers: dict[int, VideoWriter] = {}
         for i, frame in enumerate(c.decode(st)):
             if i not in by_frame:
                 continue
@@ -77,24 +78,14 @@ def write_pieces(video: Path, truth: pd.DataFrame, out: Path, *, spec: ClipSpec,
                 tree, a, win = todo[j]
                 if j not in writers:
                     name = out / f"{video.stem}_t{tree:02d}_f{a:05d}.mp4"
-                    oc = av.open(str(name), "w")
-                    os_ = oc.add_stream("libx264", rate=round(fps))
-                    os_.width = os_.height = SIZE
-                    os_.pix_fmt = "yuv420p"
-                    os_.options = {"crf": "12", "preset": "veryfast"}
-                    writers[j] = (oc, os_, name)
+                    writers[j] = VideoWriter(name, width=SIZE, height=SIZE, fps=fps, crf=12)
                     t0 = start + pd.Timedelta(seconds=a / fps)
                     name.with_suffix(".json").write_text(json.dumps({"start_utc": t0.isoformat()}))
-                oc, os_, _ = writers[j]
                 x1, y1, x2, y2 = win[i - a]
-                crop = cv2.resize(bgr[y1:y2, x1:x2], (SIZE, SIZE), interpolation=cv2.INTER_LINEAR)
-                for p in os_.encode(av.VideoFrame.from_ndarray(crop, format="bgr24")):
-                    oc.mux(p)
+                writers[j].write(cv2.resize(bgr[y1:y2, x1:x2], (SIZE, SIZE), interpolation=cv2.INTER_LINEAR),
+                                 bgr=True)
                 if i == a + len(win) - 1:
-                    for p in os_.encode():
-                        oc.mux(p)
-                    oc.close()
-                    del writers[j]
+                    writers.pop(j).close()
     return len(todo)
 
 

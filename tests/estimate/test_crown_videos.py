@@ -53,3 +53,30 @@ def test_a_crown_that_never_fits_gives_no_piece():
     mod = _module()
     truth = _drive(speed_px=12.0)  # crosses the frame in under a clip
     assert mod.pieces(truth, fps=30.0, frame_wh=(320, 240), spec=ClipSpec(), step_s=1.0) == []
+
+
+def test_a_simulated_drive_is_cut_into_decodable_pieces(tmp_path):
+    import json
+
+    import av
+
+    from windcam.sim.config import SimConfig
+    from windcam.sim.run import run_sim
+
+    mod = _module()
+    cfg = SimConfig(preset="phase2", days=1, minutes=0.15, fps=15, width=480, height=270, seed=4,
+                    vehicle_speed_mps=3.0, start_date="2022-06-01", end_date="2022-06-02")
+    sim = run_sim(cfg, tmp_path / "sim")
+    video = sim.videos[0]
+    truth = mod.read_truth(tmp_path / "sim" / "truth" / f"{video.stem}.csv.gz")
+    n = mod.write_pieces(video, truth, tmp_path / "pieces", spec=ClipSpec(), step_s=2.0)
+    files = sorted((tmp_path / "pieces").glob("*.mp4"))
+    assert n == len(files) > 0
+    start = mod.parse_start_utc(video.name)
+    for f in files[:3]:
+        with av.open(str(f)) as c:
+            frames = [x.to_ndarray(format="gray") for x in c.decode(video=0)]
+        assert len(frames) == int(np.ceil(ClipSpec().clip_s * 15)) + 1 and frames[0].shape == (224, 224)
+        first = int(f.stem.rsplit("_f", 1)[1])
+        sidecar = pd.Timestamp(json.loads(f.with_suffix(".json").read_text())["start_utc"])
+        assert (sidecar - start).total_seconds() == first / 15
