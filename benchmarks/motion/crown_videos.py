@@ -37,7 +37,7 @@ def pieces(truth: pd.DataFrame, *, fps: float, frame_wh: tuple[int, int], spec: 
     """(tree id, first frame, windows (n, 4)) of every piece that stays whole in view."""
     w, h = frame_wh
     n = int(np.ceil(spec.clip_s * fps)) + 1
-    k_inst = np.round(np.arange(spec.n_frames) * spec.clip_s / spec.n_frames * fps).astype(int)
+    k_inst = np.round(spec.sample_offsets_s() * fps).astype(int)  # the frames a clip samples
     out = []
     for tree, g in truth.groupby("tree_id"):
         g = g.set_index("frame").sort_index()

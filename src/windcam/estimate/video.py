@@ -145,8 +145,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
     meta = {"video": str(video), "model": str(model), "detector": str(detector), "fusion": cfg.fusion,
             "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
-            "moving_share": moving_share(trees)}
-    meta["shipped_model"] = Path(model).resolve().parent == MOTION_ASSETS
+            "moving_share": moving_share(trees), "shipped_model": Path(model).resolve().parent == MOTION_ASSETS}
     if meta["moving_share"] > 0 and meta["shipped_model"]:
         logger.warning("%s: %.0f%% of the trees read were seen from a moving camera; the shipped motion model "
                        "reads those far too high (docs/results.md, 'The vehicle')", video,
