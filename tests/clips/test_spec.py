@@ -45,3 +45,10 @@ def test_bins():
     assert class_ids(np.array([0, 4.99, 5, 34.9, 35, 80, np.nan])).tolist() == [0, 0, 1, 6, 7, 7, -1]
     assert len(BINS_KMH) == 7
     assert bin_names()[0] == "[0,5)" and bin_names()[-1] == ">=35"
+
+
+def test_same_sampling_ignores_the_crop_and_size():
+    base = ClipSpec()
+    assert base.same_sampling(ClipSpec(out_size=112, crop_margin=0.2))
+    assert not base.same_sampling(ClipSpec(n_frames=16))
+    assert not base.same_sampling(ClipSpec(clip_s=3.0))

@@ -108,3 +108,22 @@ def test_videos_with_the_same_name_are_refused(tiny_motion_model, phase2_video, 
     other = shutil.copy(phase2_video, tmp_path / "b" / phase2_video.name)
     with pytest.raises(VideoError, match="share a file name"):
         estimate_videos([phase2_video, other], tmp_path / "o", model=tiny_motion_model, detector="vegetation")
+
+
+def test_moving_camera_trees_are_read_by_the_moving_model(tiny_motion_model, phase2_video, tmp_path):
+    """With a moving-camera model, the trees whose window follows a moving camera are read
+    by it (as if it were the only model) and the fixed-camera trees by the main model."""
+    def winds(name, **kw):
+        estimate_video(phase2_video, tmp_path / name, detector="default", detector_backend="onnx", backend="torch",
+                       annotate=False, **kw)
+        return pd.read_csv(tmp_path / name / "trees.csv")["wind_kmh"].to_numpy()
+
+    moving = EstimateConfig(c_min=0.0, camera="moving")
+    fixed = EstimateConfig(c_min=0.0, camera="fixed")
+    both = winds("both", model=tiny_motion_model, moving_model="default", cfg=moving)
+    np.testing.assert_allclose(both, winds("alone", model="default", moving_model=None, cfg=moving), atol=2e-3)
+    assert not np.allclose(both, winds("main", model=tiny_motion_model, moving_model=None, cfg=moving), atol=0.1)
+    np.testing.assert_allclose(winds("fixed", model=tiny_motion_model, moving_model="default", cfg=fixed),
+                               winds("fixed_alone", model=tiny_motion_model, moving_model=None, cfg=fixed), atol=2e-3)
+    meta = json.loads((tmp_path / "both" / "segments.json").read_text())
+    assert meta["moving_model"].endswith("motion-cnn.safetensors")

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -22,13 +21,11 @@ import numpy as np
 import pandas as pd
 
 from windcam.clips.labels import BINS_KMH
-from windcam.clips.spec import ClipSpec
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.fusion import fuse
-from windcam.estimate.run import SegmentEstimate, detect_segment, estimate_segment
-from windcam.estimate.segments import Segment, iter_segments, segment_spec
+from windcam.estimate.run import MotionModel, SegmentEstimate, detect_segment, estimate_segment, open_motion_model
+from windcam.estimate.segments import Segment, iter_segments
 from windcam.evaluate.metrics import block_groups, bootstrap, regression_report
-from windcam.train.data import Norm
 from windcam.video.names import start_or_none
 
 logger = logging.getLogger(__name__)
@@ -38,28 +35,6 @@ __all__ = ["KEYS", "MotionModel", "ablation", "central_table", "coverage", "open
 
 #: Columns that identify one segment.
 KEYS = ["campaign", "video", "segment"]
-
-
-@dataclass(frozen=True)
-class MotionModel:
-    """A motion-model backend with the normalisation and the segment spec of its header."""
-
-    net: Any
-    norm: Norm
-    spec: ClipSpec
-
-    @classmethod
-    def of(cls, net: Any) -> MotionModel:
-        return cls(net, Norm.from_dict(net.header["norm"]), segment_spec(ClipSpec(**net.header["clip"])))
-
-
-def open_motion_model(spec: str | Path, *, threads: int, backend: str | None = None) -> MotionModel:
-    """A shipped name (``default``, ``default-grey``) or a checkpoint / ONNX path."""
-    from windcam.models.backend import open_backend
-    from windcam.models.shipped import resolve_motion_model
-
-    auto, path = resolve_motion_model(str(spec))
-    return MotionModel.of(open_backend(path, backend=backend or auto, threads=threads))
 
 
 def _truth(sim: Path, stem: str) -> pd.Series:
@@ -84,12 +59,13 @@ def _tree_rows(base: dict, seg: Segment, per_model: dict[str, SegmentEstimate]) 
 
 
 def run_campaign(sim: str | Path, name: str, models: dict[str, MotionModel], detector: Any, cfg: EstimateConfig,
-                 *, days: Iterable[str] | None = None,
+                 *, days: Iterable[str] | None = None, moving: dict[str, MotionModel] | None = None,
                  on_segment: Callable[[Segment, SegmentEstimate], None] | None = None) -> pd.DataFrame:
     """One row per (video, segment, tracked tree) of a simulated campaign: confidence, each
     model's km/h (column ``<key>_kmh``), the window's distance from the frame centre (share
     of the half-diagonal), the station and true wind; one row with ``track_id`` −1 and the
     reason for a segment without a tracked tree. ``days`` (``YYYY-MM-DD``) limits the videos;
+    ``moving`` gives a model (same key) the twin that reads its moving-camera trees;
     ``on_segment`` sees each segment with the first model's estimate."""
     from windcam.weather.readers import read_station_files
 
@@ -110,7 +86,8 @@ def run_campaign(sim: str | Path, name: str, models: dict[str, MotionModel], det
             base = {"campaign": name, "video": video.stem, "day": day, "segment": seg.index,
                     "t_mid_utc": start + pd.Timedelta(seconds=seg.start_s + spec.clip_s / 2),
                     "true_kmh": float(t_true.mean()) if len(t_true) else np.nan}
-            per_model = {key: estimate_segment(seg, dets, m.net, spec=m.spec, norm=m.norm, cfg=cfg)
+            per_model = {key: estimate_segment(seg, dets, m.net, spec=m.spec, norm=m.norm, cfg=cfg,
+                                               moving=(moving or {}).get(key))
                          for key, m in models.items()}
             rows += _tree_rows(base, seg, per_model)
             if on_segment is not None:

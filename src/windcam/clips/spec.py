@@ -65,6 +65,10 @@ class ClipSpec(StageConfig):
         """Sampling instants relative to the clip start, s, shape (n_frames,)."""
         return np.arange(self.n_frames) * (self.clip_s / self.n_frames)
 
+    def same_sampling(self, other: ClipSpec) -> bool:
+        """Whether ``other`` cuts the same clips at the same instants (length, stride, frames)."""
+        return (self.clip_s, self.stride_s, self.n_frames) == (other.clip_s, other.stride_s, other.n_frames)
+
     def sample_instants(self, start_s: float) -> np.ndarray:
         """Sampling instants of a clip starting at ``start_s`` (stream clock), s, shape (n_frames,)."""
         return start_s + self.sample_offsets_s()

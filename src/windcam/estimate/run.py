@@ -24,14 +24,40 @@ from windcam.detect.detections import Detections
 from windcam.errors import CheckpointError
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.fusion import Fused, fuse
-from windcam.estimate.segments import Segment, TreeTrack, track_segment
+from windcam.estimate.segments import Segment, TreeTrack, segment_spec, track_segment
 from windcam.estimate.windows import crop_windows
 from windcam.features.transform import preprocess
 from windcam.train.data import Norm, input_tensor
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["SegmentEstimate", "StageTimer", "TreeEstimate", "detect_segment", "estimate_segment", "tree_input"]
+__all__ = ["MotionModel", "SegmentEstimate", "StageTimer", "TreeEstimate", "detect_segment", "estimate_segment",
+           "open_motion_model", "tree_input"]
+
+
+@dataclass(frozen=True)
+class MotionModel:
+    """A motion-model backend with the normalisation and the segment spec of its header."""
+
+    net: Any
+    norm: Norm
+    spec: ClipSpec
+
+    @classmethod
+    def of(cls, net: Any) -> MotionModel:
+        return cls(net, Norm.from_dict(net.header["norm"]), segment_spec(ClipSpec(**net.header["clip"])))
+
+
+def open_motion_model(spec: str | Path, *, threads: int, backend: str = "auto") -> MotionModel:
+    """A shipped name (``default``, ``default-grey``, ``default-moving``) or a regression
+    checkpoint / ONNX path on ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`)."""
+    from windcam.models.backend import open_backend
+    from windcam.models.shipped import resolve_motion_model
+
+    chosen, path = resolve_motion_model(spec, backend)  # type: ignore[arg-type]
+    net = open_backend(path, backend=chosen, threads=threads)
+    check_motion_model(net.header, path)
+    return MotionModel.of(net)
 
 
 @dataclass(frozen=True)
@@ -108,8 +134,11 @@ def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, ca
 
 
 def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: ClipSpec, norm: Norm,
-                     cfg: EstimateConfig, timer: StageTimer | None = None) -> SegmentEstimate:
-    """Fuse the trees of one segment (detections given, one per sampled frame)."""
+                     cfg: EstimateConfig, moving: MotionModel | None = None,
+                     timer: StageTimer | None = None) -> SegmentEstimate:
+    """Fuse the trees of one segment (detections given, one per sampled frame); ``moving``,
+    when given, reads the trees whose window follows a moving camera (with its own crop
+    margin, size and norm; it must sample the segment as ``spec`` does)."""
     timer = timer or StageTimer()
     n = len(seg.grey)
     end = seg.start_s + spec.clip_s
@@ -121,16 +150,22 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
     if not tracks:
         return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
                                reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment")
-    inputs, windows, cams = [], {}, []
-    for t in tracks:
-        cam = _camera(t, cfg)
-        x, w = tree_input(seg, t, spec=spec, norm=norm, camera=cam, order=cfg.fit_order, timer=timer)
+    main = MotionModel(model, norm, spec)
+    readers = {"fixed": main, "moving": moving or main}
+    cams = [_camera(t, cfg) for t in tracks]
+    inputs, windows = [], {}
+    for t, cam in zip(tracks, cams, strict=True):
+        x, windows[t.track_id] = tree_input(seg, t, spec=readers[cam].spec, norm=readers[cam].norm, camera=cam,
+                                            order=cfg.fit_order, timer=timer)
         inputs.append(x)
-        windows[t.track_id] = w
-        cams.append(cam)
+    winds = np.full(len(tracks), np.nan)
     with timer("cnn"):
-        winds = np.concatenate([np.asarray(model(np.stack(inputs[i:i + cfg.batch]))).reshape(-1)
-                                for i in range(0, len(inputs), cfg.batch)])
+        for cam, reader in readers.items():
+            net = reader.net
+            idx = [i for i, c in enumerate(cams) if c == cam]
+            for i in range(0, len(idx), cfg.batch):
+                part = idx[i:i + cfg.batch]
+                winds[part] = np.asarray(net(np.stack([inputs[j] for j in part]))).reshape(-1)
     conf = np.array([t.mean_confidence for t in tracks])
     used = conf >= cfg.c_min
     trees = [TreeEstimate(t.track_id, tuple(int(v) for v in np.median(windows[t.track_id], axis=0)),

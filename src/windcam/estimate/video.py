@@ -17,16 +17,14 @@ import numpy as np
 import pandas as pd
 
 from windcam._io import write_json_atomic, write_text_atomic
-from windcam.clips.spec import ClipSpec
 from windcam.detect import open_detector
-from windcam.errors import VideoError
+from windcam.errors import CheckpointError, VideoError
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.preview import PreviewWriter
-from windcam.estimate.run import SegmentEstimate, StageTimer, check_motion_model, detect_segment, estimate_segment
-from windcam.estimate.segments import iter_segments, segment_spec
+from windcam.estimate.run import SegmentEstimate, StageTimer, detect_segment, estimate_segment, open_motion_model
+from windcam.estimate.segments import iter_segments
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc_array
-from windcam.train.data import Norm
 from windcam.video.names import start_or_none
 from windcam.video.reader import probe
 
@@ -74,6 +72,7 @@ def _finite(obj: object) -> object:
 
 
 def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "default",
+                   moving_model: str | Path | None = "auto",
                    detector: str | Path = "default", detector_backend: str = "auto", backend: str = "auto",
                    cfg: EstimateConfig | None = None,
                    start_utc: str | None = None, annotate: bool = True, station: list[str] | None = None,
@@ -81,19 +80,24 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     """Estimate the wind of every segment of ``video``; write the outputs into ``out``.
 
     ``model`` is a shipped motion model (``default``, ``default-grey``) or a file, run on
-    ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`).
+    ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`); ``moving_model``
+    (the same kinds, or None) reads the trees whose window follows a moving camera, and
+    ``auto`` is the shipped moving-camera twin when ``model`` is ``default``, else ``model``.
     """
-    from windcam.models.backend import open_backend
-    from windcam.models.shipped import MOTION_ASSETS, resolve_motion_model
+    from windcam.models.shipped import MOTION_ASSETS, moving_twin, resolve_motion_model
 
     cfg = cfg or EstimateConfig()
     video, out = Path(video), Path(out)
     info = probe(video)
-    backend, model = resolve_motion_model(model, backend)  # type: ignore[arg-type]
-    net = open_backend(model, backend=backend, threads=cfg.threads)
-    check_motion_model(net.header, model)
-    spec = segment_spec(ClipSpec(**net.header["clip"]))
-    norm = Norm.from_dict(net.header["norm"])
+    moving_model = moving_twin(model) if moving_model == "auto" else moving_model
+    main = open_motion_model(model, threads=cfg.threads, backend=backend)
+    moving = open_motion_model(moving_model, threads=cfg.threads, backend=backend) if moving_model else None
+    if moving is not None and not main.spec.same_sampling(moving.spec):
+        raise CheckpointError(f"{moving_model} samples {moving.spec.n_frames} frames over {moving.spec.clip_s} s, "
+                              f"{model} {main.spec.n_frames} over {main.spec.clip_s} s; the moving-camera model "
+                              "must read the same segments")
+    spec, norm = main.spec, main.norm
+    model = resolve_motion_model(model, backend)[1]  # type: ignore[arg-type]
     det = open_detector(detector, backend=detector_backend, cfg=cfg.detect)  # type: ignore[arg-type]
     start = start_or_none(video, start_utc)
     total = spec.count(info.duration_s) if math.isfinite(info.duration_s) else None
@@ -115,7 +119,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
                 break
             with timer("detect"):
                 dets = detect_segment(det, seg, cfg.detect_every)
-            est = estimate_segment(seg, dets, net, spec=spec, norm=norm, cfg=cfg, timer=timer)
+            est = estimate_segment(seg, dets, main.net, spec=spec, norm=norm, cfg=cfg, moving=moving, timer=timer)
             row, trees = _rows(est, start)
             seg_rows.append(row)
             tree_rows.extend(trees)
@@ -143,10 +147,12 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
         columns.append("station_wind_kmh")
     write_text_atomic(out / "segments.csv", segments[columns].to_csv(index=False, lineterminator="\n"))
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
-    meta = {"video": str(video), "model": str(model), "detector": str(detector), "fusion": cfg.fusion,
+    moving_path = resolve_motion_model(moving_model, backend)[1] if moving_model else None  # type: ignore[arg-type]
+    meta = {"video": str(video), "model": str(model), "moving_model": str(moving_path) if moving_path else None,
+            "detector": str(detector), "fusion": cfg.fusion,
             "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
             "moving_share": moving_share(trees), "shipped_model": Path(model).resolve().parent == MOTION_ASSETS}
-    if meta["moving_share"] > 0 and meta["shipped_model"]:
+    if meta["moving_share"] > 0 and meta["shipped_model"] and moving_path is None:
         logger.warning("%s: %.0f%% of the trees read were seen from a moving camera; the shipped motion model "
                        "reads those far too high (docs/results.md, 'The vehicle')", video,
                        100 * meta["moving_share"])

@@ -1,0 +1,19 @@
+# Moving-camera training crowns for the motion model (docs/models.md): multi-tree scenes
+# seen from a vehicle at 6 m/s, every species, bare to full leaf, the default look
+# randomisation; days of 2021 (sim_vehicle.yaml has 2022), so that no day meets the tripod campaign (sim.yaml, 2023-2024)
+# or the 2025 evaluation campaigns. benchmarks/motion/crown_videos.py cuts each tree that
+# stays whole in view into its own video, its window following the crown as
+# windcam estimate's moving-camera window does.
+preset: phase2
+days: 120
+minutes: 0.25
+seed: 38
+width: 640
+height: 360
+fps: 30
+vehicle_speed_mps: 6
+species: [broadleaf, conifer, slender, spruce, palm]
+start_date: 2021-01-01
+end_date: 2021-12-31
+leaf_density_range: [0.0, 1.0]
+day_mean_range_kmh: [2, 50]
