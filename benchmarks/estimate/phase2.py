@@ -7,9 +7,9 @@ with and without the flow channel, on a fixed and a moving camera.
 
 Each segment is decoded and detected once; both motion models (``--model`` with its flow
 channel, ``--grey`` without) read the same tracked crowns through the library's
-``estimate_segment``, with c_min 0 so every tracked tree and its confidence is kept; the
-flow model's trees seen from a moving camera are read by ``--moving-model`` (as ``windcam
-estimate`` does).
+``estimate_segment``, with c_min 0 so every tracked tree and its confidence is kept; with
+``--moving-model`` the flow model's trees seen from a moving camera are read by that model
+(as ``windcam estimate --moving-model`` does).
 Fusions (weighted / mean / max), the c_min sweep and the central-crown baseline are then
 computed from those rows with ``windcam.estimate.fusion.fuse``. Labels: the simulated
 station at each segment's middle (as ``windcam estimate --station``); the simulator's
@@ -42,7 +42,6 @@ from windcam.bench.phase2 import (
 )
 from windcam.detect import open_detector
 from windcam.estimate.config import EstimateConfig
-from windcam.models.shipped import moving_twin
 
 C_MIN = 0.4
 SWEEP = (0.3, 0.4, 0.5, 0.6, 0.7)
@@ -120,9 +119,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("fixed", type=Path, help="windcam sim output of phase2_fixed.yaml")
     ap.add_argument("vehicle", type=Path, help="windcam sim output of phase2_vehicle.yaml")
     ap.add_argument("--model", default="default")
-    ap.add_argument("--moving-model", default="auto",
-                    help="reads the flow model's moving-camera trees: auto (the shipped twin with --model default), "
-                         "none, or a name / file")
+    ap.add_argument("--moving-model", default=None,
+                    help="a second model (name or file) that reads the flow model's moving-camera trees")
     ap.add_argument("--grey", default="default-grey")
     ap.add_argument("--detector", default="default")
     ap.add_argument("--threads", type=int, default=2)
@@ -133,15 +131,14 @@ def main(argv: list[str] | None = None) -> int:
     cfg = EstimateConfig(c_min=0.0, threads=args.threads)
     models = {"flow": open_motion_model(args.model, threads=args.threads),
               "grey": open_motion_model(args.grey, threads=args.threads)}
-    name = moving_twin(args.model) if args.moving_model == "auto" else args.moving_model
-    moving = {"flow": open_motion_model(name, threads=args.threads)} if name not in (None, "none") else None
+    moving = {"flow": open_motion_model(args.moving_model, threads=args.threads)} if args.moving_model else None
     detector = open_detector(args.detector, cfg=cfg.detect)
     t0 = time.perf_counter()
     trees = pd.concat([run_campaign(args.fixed, "fixed camera", models, detector, cfg, moving=moving),
                        run_campaign(args.vehicle, "vehicle 6 m/s", models, detector, cfg, moving=moving)],
                       ignore_index=True)
     trees.to_csv(args.out / "trees.csv", index=False)
-    res: dict = {"model": args.model, "moving_model": name if moving else None, "grey": args.grey,
+    res: dict = {"model": args.model, "moving_model": args.moving_model, "grey": args.grey,
                  "detector": args.detector,
                  "c_min": C_MIN, "seconds": round(time.perf_counter() - t0, 1), "campaigns": {}}
     for camp, t in trees.groupby("campaign", sort=False):

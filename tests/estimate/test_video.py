@@ -52,6 +52,12 @@ def test_trees_seen_from_a_moving_camera_are_flagged(tiny_motion_model, phase2_v
     assert meta["moving_share"] == 1.0 and not meta["shipped_model"]
     assert "Moving camera" not in (tmp_path / "own" / "report.html").read_text()
     assert not any("moving camera" in r.getMessage() for r in caplog.records)
+    estimate_video(phase2_video, tmp_path / "twin", model="default", moving_model=tiny_motion_model,
+                   detector="default", detector_backend="onnx", backend="torch", annotate=False, cfg=cfg)
+    meta = json.loads((tmp_path / "twin" / "segments.json").read_text())  # a moving-camera model of one's own
+    assert meta["shipped_model"] and meta["moving_model"] == str(tiny_motion_model)
+    assert "Moving camera" not in (tmp_path / "twin" / "report.html").read_text()
+    assert not any("moving camera" in r.getMessage() for r in caplog.records)
 
 
 def test_segments_without_trees_say_why(tiny_motion_model, tmp_path):

@@ -20,11 +20,11 @@ def estimate(
     model: Annotated[str, typer.Option("--model", help="default (the shipped motion-cnn) | default-grey (its "
                                                        "grey-only twin) | a regression checkpoint "
                                                        "(.safetensors) or its .onnx.")] = "default",
-    moving_model: Annotated[str, typer.Option("--moving-model", help="Reads the trees seen from a moving camera: "
-                                                                     "auto (the shipped moving-camera model with "
-                                                                     "--model default, else --model) | none (--model "
-                                                                     "reads every tree) | a name or file as for "
-                                                                     "--model.")] = "auto",
+    moving_model: Annotated[Optional[str], typer.Option("--moving-model", help="A second regression model (a name "
+                                                                              "or file as for --model) that reads "
+                                                                              "the trees seen from a moving camera; "
+                                                                              "default: --model reads every tree.")
+                            ] = None,
     model_backend: Annotated[str, typer.Option("--model-backend", help="auto | torch | onnx (auto: ONNX Runtime "
                                                                        "for .onnx and shipped models).")] = "auto",
     detector: Annotated[str, typer.Option("--detector", help="default | yolo | onnx (the shipped detector through "
@@ -62,7 +62,7 @@ def estimate(
     with progress_display(label, transient=True) as progress:
         results = estimate_videos(
             list(videos), out, workers=workers, scheduler=scheduler, progress=progress, model=model,
-            moving_model=None if moving_model == "none" else moving_model,
+            moving_model=moving_model,
             detector=detector, detector_backend=detector_backend, backend=model_backend, cfg=cfg, start_utc=start_utc,
             annotate=not no_video, station=[str(p) for p in station] if station else None, lst_offset_h=lst_offset)
     for result in results:

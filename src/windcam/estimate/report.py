@@ -64,7 +64,7 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
         summary += "<p>Without an estimate: " + ", ".join(
             f"{html.escape(str(r))} ({c})" for r, c in reasons.items()) + ".</p>"
     body = summary
-    if meta.get("moving_share", 0) > 0 and meta.get("shipped_model"):
+    if meta.get("moving_share", 0) > 0 and meta.get("shipped_model") and not meta.get("moving_model"):
         body += (f'<p class="warn"><b>Moving camera:</b> {meta["moving_share"]:.0%} of the trees read here were '
                  "seen from a moving camera (their windows follow the box). The shipped motion model was "
                  "trained on tripod footage and reads such trees far too high (on simulated drives about 5× "

@@ -72,7 +72,7 @@ def _finite(obj: object) -> object:
 
 
 def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "default",
-                   moving_model: str | Path | None = "auto",
+                   moving_model: str | Path | None = None,
                    detector: str | Path = "default", detector_backend: str = "auto", backend: str = "auto",
                    cfg: EstimateConfig | None = None,
                    start_utc: str | None = None, annotate: bool = True, station: list[str] | None = None,
@@ -81,15 +81,13 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
 
     ``model`` is a shipped motion model (``default``, ``default-grey``) or a file, run on
     ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`); ``moving_model``
-    (the same kinds, or None) reads the trees whose window follows a moving camera, and
-    ``auto`` is the shipped moving-camera twin when ``model`` is ``default``, else ``model``.
+    (the same kinds), when given, reads the trees whose window follows a moving camera.
     """
-    from windcam.models.shipped import MOTION_ASSETS, moving_twin, resolve_motion_model
+    from windcam.models.shipped import MOTION_ASSETS, resolve_motion_model
 
     cfg = cfg or EstimateConfig()
     video, out = Path(video), Path(out)
     info = probe(video)
-    moving_model = moving_twin(model) if moving_model == "auto" else moving_model
     main = open_motion_model(model, threads=cfg.threads, backend=backend)
     moving = open_motion_model(moving_model, threads=cfg.threads, backend=backend) if moving_model else None
     if moving is not None and not main.spec.same_sampling(moving.spec):

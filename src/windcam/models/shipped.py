@@ -14,12 +14,12 @@ from typing import Literal
 
 from windcam.errors import CheckpointError
 
-__all__ = ["MOTION_ASSETS", "SHIPPED_MOTION", "moving_twin", "resolve_motion_model"]
+__all__ = ["MOTION_ASSETS", "SHIPPED_MOTION", "resolve_motion_model"]
 
 #: Folder of the shipped motion models.
 MOTION_ASSETS = Path(__file__).resolve().parent.parent / "assets" / "motion"
 #: Shipped name → file stem in :data:`MOTION_ASSETS`.
-SHIPPED_MOTION = {"default": "motion-cnn", "default-grey": "motion-cnn-grey", "default-moving": "motion-cnn-moving"}
+SHIPPED_MOTION = {"default": "motion-cnn", "default-grey": "motion-cnn-grey"}
 
 ModelBackend = Literal["auto", "torch", "onnx"]
 
@@ -46,10 +46,3 @@ def resolve_motion_model(spec: str | Path, backend: ModelBackend = "auto") -> tu
         raise CheckpointError(f"model backend must be auto, torch or onnx, got {backend!r}", settings=("backend",))
     return backend, path
 
-
-def moving_twin(spec: str | Path) -> str | None:
-    """The shipped model that reads moving-camera trees for ``spec``: ``default-moving``
-    for ``default`` when it is installed, else None (``spec`` reads every tree)."""
-    if str(spec) == "default" and (MOTION_ASSETS / SHIPPED_MOTION["default-moving"]).with_suffix(".onnx").is_file():
-        return "default-moving"
-    return None
