@@ -13,10 +13,4 @@ py="${PYTHON:-python}"
 [ -f "$out/crowns/.done" ] || { "$py" "$here/crown_videos.py" "$out/simv" "$out/crowns" && touch "$out/crowns/.done"; }
 sed -e "s|@SIM@|$out/sim|g" -e "s|@SIMV@|$out/simv|g" -e "s|@CROWNS@|$out/crowns|g" \
   "$here/dataset_moving.yaml" > "$out/dataset.yaml"
-[ -f "$out/dataset/stats.json" ] || "$windcam" dataset build "$out/dataset.yaml" --out "$out/dataset"
-sed -e "s|@DATASET@|$out/dataset|" "$here/train.yaml" > "$out/train.yaml"
-flag=""; [ -f "$out/run/last.safetensors" ] && flag="--resume"
-[ -f "$out/run/best.onnx" ] || "$windcam" train "$out/train.yaml" --out "$out/run" $flag > "$out/train.log" 2>&1
-"$windcam" export "$out/run/best.safetensors" --onnx
-"$windcam" evaluate "$out/run/best.safetensors" "$out/dataset" --split test --out "$out/eval"
-echo "model in $out/run/best.{safetensors,onnx}"
+bash "$here/train_eval.sh" "$out"

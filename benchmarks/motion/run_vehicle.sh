@@ -17,10 +17,4 @@ for name in sim_vehicle_2021 sim_vehicle; do
 done
 sed -e "s|@CROWNS@|$out/crowns_sim_vehicle|" -e "s|@CROWNS2@|$out/crowns_sim_vehicle_2021|" \
     -e "s|@SIMV@|$out/sim_vehicle|" -e "s|@SIMV2@|$out/sim_vehicle_2021|" "$here/dataset_vehicle.yaml" > "$out/dataset.yaml"
-[ -f "$out/dataset/stats.json" ] || "$windcam" dataset build "$out/dataset.yaml" --out "$out/dataset"
-sed -e "s|@DATASET@|$out/dataset|" "$here/train.yaml" > "$out/train.yaml"
-flag=""; [ -f "$out/run/last.safetensors" ] && flag="--resume"
-[ -f "$out/run/best.onnx" ] || "$windcam" train "$out/train.yaml" --out "$out/run" $flag > "$out/train.log" 2>&1
-"$windcam" export "$out/run/best.safetensors" --onnx
-"$windcam" evaluate "$out/run/best.safetensors" "$out/dataset" --split test --out "$out/eval"
-echo "moving-camera model in $out/run/best.{safetensors,onnx}"
+bash "$here/train_eval.sh" "$out"
