@@ -133,3 +133,16 @@ def test_moving_camera_trees_are_read_by_the_moving_model(tiny_motion_model, pha
                                winds("fixed_alone", model=tiny_motion_model, moving_model=None, cfg=fixed), atol=2e-3)
     meta = json.loads((tmp_path / "both" / "segments.json").read_text())
     assert meta["moving_model"].endswith("motion-cnn.safetensors")
+
+
+def test_a_moving_camera_model_must_cut_the_same_segments():
+    from pathlib import Path
+
+    from windcam.clips.spec import ClipSpec
+    from windcam.errors import CheckpointError
+    from windcam.estimate.run import MotionModel
+
+    main = MotionModel(None, None, ClipSpec(), Path("main.onnx"))
+    main.check_twin(MotionModel(None, None, ClipSpec(out_size=112, crop_margin=0.2), Path("twin.onnx")))
+    with pytest.raises(CheckpointError, match=r"twin\.onnx samples 16 frames over 2\.7 s"):
+        main.check_twin(MotionModel(None, None, ClipSpec(n_frames=16), Path("twin.onnx")))

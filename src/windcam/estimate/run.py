@@ -37,15 +37,24 @@ __all__ = ["MotionModel", "SegmentEstimate", "StageTimer", "TreeEstimate", "dete
 
 @dataclass(frozen=True)
 class MotionModel:
-    """A motion-model backend with the normalisation and the segment spec of its header."""
+    """A motion-model backend with the normalisation and the segment spec of its header,
+    and the file it came from (None when built in memory)."""
 
     net: Any
     norm: Norm
     spec: ClipSpec
+    path: Path | None = None
 
     @classmethod
-    def of(cls, net: Any) -> MotionModel:
-        return cls(net, Norm.from_dict(net.header["norm"]), segment_spec(ClipSpec(**net.header["clip"])))
+    def of(cls, net: Any, path: Path | None = None) -> MotionModel:
+        return cls(net, Norm.from_dict(net.header["norm"]), segment_spec(ClipSpec(**net.header["clip"])), path)
+
+    def check_twin(self, moving: MotionModel) -> None:
+        """A moving-camera twin must cut the segments this model cuts (its crop and size may differ)."""
+        if not self.spec.same_sampling(moving.spec):
+            raise CheckpointError(f"{moving.path} samples {moving.spec.n_frames} frames over {moving.spec.clip_s} "
+                                  f"s, {self.path} {self.spec.n_frames} over {self.spec.clip_s} s; the "
+                                  "moving-camera model must read the same segments")
 
 
 def open_motion_model(spec: str | Path, *, threads: int, backend: str = "auto") -> MotionModel:
@@ -57,7 +66,7 @@ def open_motion_model(spec: str | Path, *, threads: int, backend: str = "auto") 
     chosen, path = resolve_motion_model(spec, backend)  # type: ignore[arg-type]
     net = open_backend(path, backend=chosen, threads=threads)
     check_motion_model(net.header, path)
-    return MotionModel.of(net)
+    return MotionModel.of(net, path)
 
 
 @dataclass(frozen=True)
@@ -151,6 +160,8 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
         return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
                                reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment")
     main = MotionModel(model, norm, spec)
+    if moving is not None:
+        main.check_twin(moving)
     readers = {"fixed": main, "moving": moving or main}
     cams = [_camera(t, cfg) for t in tracks]
     inputs, windows = [], {}

@@ -18,7 +18,7 @@ import pandas as pd
 
 from windcam._io import write_json_atomic, write_text_atomic
 from windcam.detect import open_detector
-from windcam.errors import CheckpointError, VideoError
+from windcam.errors import VideoError
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.preview import PreviewWriter
 from windcam.estimate.run import SegmentEstimate, StageTimer, detect_segment, estimate_segment, open_motion_model
@@ -83,19 +83,16 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`); ``moving_model``
     (the same kinds), when given, reads the trees whose window follows a moving camera.
     """
-    from windcam.models.shipped import MOTION_ASSETS, resolve_motion_model
+    from windcam.models.shipped import MOTION_ASSETS
 
     cfg = cfg or EstimateConfig()
     video, out = Path(video), Path(out)
     info = probe(video)
     main = open_motion_model(model, threads=cfg.threads, backend=backend)
     moving = open_motion_model(moving_model, threads=cfg.threads, backend=backend) if moving_model else None
-    if moving is not None and not main.spec.same_sampling(moving.spec):
-        raise CheckpointError(f"{moving_model} samples {moving.spec.n_frames} frames over {moving.spec.clip_s} s, "
-                              f"{model} {main.spec.n_frames} over {main.spec.clip_s} s; the moving-camera model "
-                              "must read the same segments")
-    spec, norm = main.spec, main.norm
-    model = resolve_motion_model(model, backend)[1]  # type: ignore[arg-type]
+    if moving is not None:
+        main.check_twin(moving)  # before any output is written
+    spec, norm, model = main.spec, main.norm, main.path
     det = open_detector(detector, backend=detector_backend, cfg=cfg.detect)  # type: ignore[arg-type]
     start = start_or_none(video, start_utc)
     total = spec.count(info.duration_s) if math.isfinite(info.duration_s) else None
@@ -145,7 +142,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
         columns.append("station_wind_kmh")
     write_text_atomic(out / "segments.csv", segments[columns].to_csv(index=False, lineterminator="\n"))
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
-    moving_path = resolve_motion_model(moving_model, backend)[1] if moving_model else None  # type: ignore[arg-type]
+    moving_path = moving.path if moving is not None else None
     meta = {"video": str(video), "model": str(model), "moving_model": str(moving_path) if moving_path else None,
             "detector": str(detector), "fusion": cfg.fusion,
             "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
