@@ -72,6 +72,8 @@ def run_campaign(sim: str | Path, name: str, models: dict[str, MotionModel], det
     sim = Path(sim)
     keep = set(days) if days is not None else None
     spec = next(iter(models.values())).spec
+    for key, twin in (moving or {}).items():
+        models[key].check_twin(twin)
     rows = []
     videos = sorted((sim / "videos").glob("*.mp4"))
     for n, video in enumerate(videos, 1):

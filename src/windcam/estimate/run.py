@@ -147,7 +147,8 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
                      timer: StageTimer | None = None) -> SegmentEstimate:
     """Fuse the trees of one segment (detections given, one per sampled frame); ``moving``,
     when given, reads the trees whose window follows a moving camera (with its own crop
-    margin, size and norm; it must sample the segment as ``spec`` does)."""
+    margin, size and norm; it must sample the segment as ``spec`` does, see
+    :meth:`MotionModel.check_twin`, which callers run once)."""
     timer = timer or StageTimer()
     n = len(seg.grey)
     end = seg.start_s + spec.clip_s
@@ -160,23 +161,22 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
         return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
                                reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment")
     main = MotionModel(model, norm, spec)
-    if moving is not None:
-        main.check_twin(moving)
-    readers = {"fixed": main, "moving": moving or main}
+    readers = (main, moving or main)
     cams = [_camera(t, cfg) for t in tracks]
+    twin = np.array([moving is not None and c == "moving" for c in cams])
     inputs, windows = [], {}
-    for t, cam in zip(tracks, cams, strict=True):
-        x, windows[t.track_id] = tree_input(seg, t, spec=readers[cam].spec, norm=readers[cam].norm, camera=cam,
+    for t, cam, by_twin in zip(tracks, cams, twin, strict=True):
+        reader = readers[int(by_twin)]
+        x, windows[t.track_id] = tree_input(seg, t, spec=reader.spec, norm=reader.norm, camera=cam,
                                             order=cfg.fit_order, timer=timer)
         inputs.append(x)
     winds = np.full(len(tracks), np.nan)
-    with timer("cnn"):
-        for cam, reader in readers.items():
-            net = reader.net
-            idx = [i for i, c in enumerate(cams) if c == cam]
+    with timer("cnn"):  # one batch run per reader: all trees in one when there is no twin
+        for reader, mask in zip(readers, (~twin, twin), strict=True):
+            idx = np.flatnonzero(mask)
             for i in range(0, len(idx), cfg.batch):
                 part = idx[i:i + cfg.batch]
-                winds[part] = np.asarray(net(np.stack([inputs[j] for j in part]))).reshape(-1)
+                winds[part] = np.asarray(reader.net(np.stack([inputs[j] for j in part]))).reshape(-1)
     conf = np.array([t.mean_confidence for t in tracks])
     used = conf >= cfg.c_min
     trees = [TreeEstimate(t.track_id, tuple(int(v) for v in np.median(windows[t.track_id], axis=0)),

@@ -143,7 +143,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     write_text_atomic(out / "segments.csv", segments[columns].to_csv(index=False, lineterminator="\n"))
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
     moving_path = moving.path if moving is not None else None
-    meta = {"video": str(video), "model": str(model), "moving_model": str(moving_path) if moving_path else None,
+    meta = {"video": str(video), "model": str(model), "moving_model": moving_path and str(moving_path),
             "detector": str(detector), "fusion": cfg.fusion,
             "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
             "moving_share": moving_share(trees), "shipped_model": Path(model).resolve().parent == MOTION_ASSETS}

@@ -45,4 +45,3 @@ def resolve_motion_model(spec: str | Path, backend: ModelBackend = "auto") -> tu
     if backend not in ("torch", "onnx"):
         raise CheckpointError(f"model backend must be auto, torch or onnx, got {backend!r}", settings=("backend",))
     return backend, path
-
