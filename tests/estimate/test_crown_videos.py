@@ -1,22 +1,11 @@
 """benchmarks/motion/crown_videos.py: moving-camera training crowns are cut only where the
 crown stays whole in view, along the estimate's moving-camera window."""
 
-import importlib.util
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from windcam.clips.spec import ClipSpec
-
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "motion" / "crown_videos.py"
-
-
-def _module():
-    spec = importlib.util.spec_from_file_location("crown_videos", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _drive(fps: float = 30.0, n: int = 400, speed_px: float = 1.0, seed: int = 0) -> pd.DataFrame:
@@ -30,8 +19,8 @@ def _drive(fps: float = 30.0, n: int = 400, speed_px: float = 1.0, seed: int = 0
                          "visible_frac": 1.0, "occluded": (f >= 200) & (f < 210)})
 
 
-def test_pieces_stay_whole_in_view_and_follow_the_crown():
-    mod = _module()
+def test_pieces_stay_whole_in_view_and_follow_the_crown(bench_script):
+    mod = bench_script("motion/crown_videos.py")
     spec = ClipSpec()
     truth = _drive()
     got = mod.pieces(truth, fps=30.0, frame_wh=(320, 240), spec=spec, step_s=1.0)
@@ -49,13 +38,13 @@ def test_pieces_stay_whole_in_view_and_follow_the_crown():
     assert min(starts) < 200 < max(starts)  # on both sides of the passer-by
 
 
-def test_a_crown_that_never_fits_gives_no_piece():
-    mod = _module()
+def test_a_crown_that_never_fits_gives_no_piece(bench_script):
+    mod = bench_script("motion/crown_videos.py")
     truth = _drive(speed_px=12.0)  # crosses the frame in under a clip
     assert mod.pieces(truth, fps=30.0, frame_wh=(320, 240), spec=ClipSpec(), step_s=1.0) == []
 
 
-def test_a_simulated_drive_is_cut_into_decodable_pieces(tmp_path):
+def test_a_simulated_drive_is_cut_into_decodable_pieces(bench_script, tmp_path):
     import json
 
     import av
@@ -63,7 +52,7 @@ def test_a_simulated_drive_is_cut_into_decodable_pieces(tmp_path):
     from windcam.sim.config import SimConfig
     from windcam.sim.run import run_sim
 
-    mod = _module()
+    mod = bench_script("motion/crown_videos.py")
     cfg = SimConfig(preset="phase2", days=1, minutes=0.15, fps=15, width=480, height=270, seed=4,
                     vehicle_speed_mps=3.0, start_date="2022-06-01", end_date="2022-06-02")
     sim = run_sim(cfg, tmp_path / "sim")

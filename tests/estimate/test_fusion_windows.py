@@ -73,3 +73,55 @@ def test_report_leaves_out_metrics_of_variation_when_the_station_is_flat():
     flat, varied = page([22.9, 22.92, 22.95]), page([10.0, 20.0, 30.0])
     assert ">mae_kmh<" in flat and ">r2<" not in flat and ">pearson_r<" not in flat and "barely changes" in flat
     assert ">r2<" in varied and ">mae_over_baseline<" in varied and "barely changes" not in varied
+
+
+def test_moving_window_path_ignores_boxes_cut_by_the_frame_edge():
+    from windcam.estimate.windows import window_path
+
+    t = np.linspace(0, 2.7, 20)
+    x1 = -30 + 40 * t  # a crown 80 px wide entering at the left edge at 40 px/s
+    true = np.stack([x1, np.full(20, 50), x1 + 80, np.full(20, 210)], axis=1)
+    seen = true.copy()
+    seen[:, 0] = np.maximum(seen[:, 0], 0)  # what a detector reports: the box cut by the edge
+    centre, size = window_path(t, seen, t, frame_wh=(640, 360), camera="moving")
+    assert np.abs(centre[:, 0] - (x1 + 40)).max() < 0.5
+    assert np.abs(size[:, 0] - 80).max() < 0.5
+    fixed_c, fixed_s = window_path(t, seen, t, frame_wh=(640, 360), camera="fixed")
+    assert (fixed_s == fixed_s[0]).all()
+
+
+def test_warp_crop_is_subpixel_keeps_its_size_past_the_edge_and_matches_preprocess():
+    from windcam.features.transform import preprocess, warp_crop
+
+    rng = np.random.default_rng(3)
+    img = rng.integers(0, 256, (90, 160), dtype=np.uint8)
+    whole = warp_crop(img, (80.0, 45.0), (80.0, 45.0), 64)
+    assert np.abs(whole.astype(int) - preprocess(img, (0, 0, 160, 90), 64).astype(int)).max() <= 1
+    ramp = np.tile(np.arange(160, dtype=np.float32), (90, 1))
+    a = warp_crop(ramp, (60.0, 45.0), (20.0, 20.0), 40)
+    b = warp_crop(ramp, (60.5, 45.0), (20.0, 20.0), 40)
+    assert np.mean(b - a) == pytest.approx(0.5, abs=0.1)  # half a pixel to the right
+    past = warp_crop(ramp, (5.0, 45.0), (20.0, 20.0), 40)
+    assert past.shape == (40, 40) and (past[:, :15] == 0).all()  # the edge column repeats
+
+
+def test_moving_crops_hold_a_crown_still_as_it_enters_the_frame():
+    from windcam.clips.spec import ClipSpec
+    from windcam.estimate.run import tree_frames
+
+    rng = np.random.default_rng(5)
+    crown = rng.integers(30, 226, (60, 60), dtype=np.uint8)
+    t = np.arange(20) * 0.135
+    x = -25 + 3 * np.arange(20)  # enters at the left, 3 px per sampled frame
+    frames, boxes = [], []
+    for xi in x:
+        f = np.full((120, 200), 128, np.uint8)
+        lo = max(xi, 0)
+        f[30:90, lo:xi + 60] = crown[:, lo - xi:]
+        frames.append(f)
+        boxes.append([lo, 30, xi + 60, 90])
+    spec = ClipSpec(out_size=60, crop_margin=0.0)
+    crops, _ = tree_frames(frames, t, np.array(boxes, float), t, spec=spec, camera="moving", order=2)
+    whole = x >= 0
+    spread = np.abs(crops[whole].astype(int) - crops[whole][-1].astype(int)).mean()
+    assert spread < 3  # the crown stays put in its window once it is in view

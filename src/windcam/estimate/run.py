@@ -25,14 +25,14 @@ from windcam.errors import CheckpointError
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.fusion import Fused, fuse
 from windcam.estimate.segments import Segment, TreeTrack, segment_spec, track_segment
-from windcam.estimate.windows import crop_windows
-from windcam.features.transform import preprocess
+from windcam.estimate.windows import centre_in_view, window_path
+from windcam.features.transform import padded_boxes, preprocess, warp_crop
 from windcam.train.data import Norm, input_tensor
 
 logger = logging.getLogger(__name__)
 
 __all__ = ["MotionModel", "SegmentEstimate", "StageTimer", "TreeEstimate", "detect_segment", "estimate_segment",
-           "open_motion_model", "tree_input"]
+           "open_motion_model", "readable_tracks", "tree_frames", "tree_input"]
 
 
 @dataclass(frozen=True)
@@ -114,6 +114,24 @@ def _camera(track: TreeTrack, cfg: EstimateConfig) -> str:
     return "moving" if drift > cfg.drift_frac * max(width, 1.0) else "fixed"
 
 
+def readable_tracks(tracks: list[TreeTrack], instants_s: np.ndarray, frame_wh: tuple[int, int],
+                    cfg: EstimateConfig) -> tuple[list[TreeTrack], list[str]]:
+    """The kept tracks a motion model reads and each one's camera (``fixed`` / ``moving``):
+    all but the moving-camera crowns whose window centre leaves the frame within the
+    segment (:func:`windcam.estimate.windows.centre_in_view`)."""
+    out, cams = [], []
+    for t in tracks:
+        cam = _camera(t, cfg)
+        if cam == "moving":
+            centre, _ = window_path(instants_s[t.frames], t.xyxy, instants_s, frame_wh=frame_wh, camera="moving",
+                                    order=cfg.fit_order)
+            if not centre_in_view(centre, frame_wh):
+                continue
+        out.append(t)
+        cams.append(cam)
+    return out, cams
+
+
 class StageTimer:
     """Wall time per pipeline stage, s (``with timer("detect"): …``)."""
 
@@ -129,15 +147,31 @@ class StageTimer:
             self.seconds[stage] = self.seconds.get(stage, 0.0) + time.perf_counter() - t0
 
 
+def tree_frames(grey: list[np.ndarray], t_s: np.ndarray, xyxy: np.ndarray, instants_s: np.ndarray, *,
+                spec: ClipSpec, camera: str, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """One tree's crops (n, S, S) of the frames ``grey`` (n images, taken at ``instants_s``)
+    and its integer windows (n, 4), for a track seen at ``t_s`` with boxes ``xyxy``: the
+    fixed camera's clipped box (as the tripod training crops), the moving camera's
+    sub-pixel path that keeps its size past the frame's edge (see
+    :mod:`windcam.estimate.windows`)."""
+    wh = (grey[0].shape[1], grey[0].shape[0])
+    centre, size = window_path(t_s, xyxy, instants_s, frame_wh=wh, camera=camera, order=order)  # type: ignore[arg-type]
+    windows = padded_boxes(centre, size, spec.crop_margin, wh)
+    if camera != "moving":
+        return np.stack([preprocess(g, tuple(w), spec.out_size) for g, w in zip(grey, windows, strict=True)]), windows
+    half = size * (0.5 + spec.crop_margin)
+    return np.stack([warp_crop(g, tuple(c), tuple(h), spec.out_size)
+                     for g, c, h in zip(grey, centre, half, strict=True)]), windows
+
+
 def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, camera: str,
                order: int, timer: StageTimer | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The motion model's input for one tree (C, S, S) float32 and its windows (n, 4): the
     crown's box padded by the model's ``crop_margin`` (as its training crops were)."""
     timer = timer or StageTimer()
     with timer("crop"):
-        windows = crop_windows(seg.instants_s[track.frames], track.xyxy, seg.instants_s, frame_wh=seg.frame_wh,
-                               camera=camera, margin=spec.crop_margin, order=order)  # type: ignore[arg-type]
-        frames = np.stack([preprocess(g, tuple(w), spec.out_size) for g, w in zip(seg.grey, windows, strict=True)])
+        frames, windows = tree_frames(seg.grey, seg.instants_s[track.frames], track.xyxy, seg.instants_s,
+                                      spec=spec, camera=camera, order=order)
     with timer("flow"):  # the flow channel and the z-score, exactly as in training
         return input_tensor(frames, norm), windows
 
@@ -160,9 +194,12 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
     if not tracks:
         return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
                                reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment")
+    tracks, cams = readable_tracks(tracks, seg.instants_s, seg.frame_wh, cfg)
+    if not tracks:
+        return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
+                               reason="every tracked crown leaves the view within the segment")
     main = MotionModel(model, norm, spec)
     readers = (main, moving or main)
-    cams = [_camera(t, cfg) for t in tracks]
     twin = np.array([moving is not None and c == "moving" for c in cams])
     inputs, windows = [], {}
     for t, cam, by_twin in zip(tracks, cams, twin, strict=True):

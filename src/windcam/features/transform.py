@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["crop_box", "padded_boxes", "preprocess"]
+__all__ = ["crop_box", "padded_boxes", "preprocess", "warp_crop"]
 
 
 def crop_box(frame_w: int, frame_h: int, *, crop_xyxy: tuple[int, int, int, int] | None = None,
@@ -59,3 +59,15 @@ def padded_boxes(centre: np.ndarray, size: np.ndarray, margin: float, frame_wh: 
     x2 = np.clip(np.ceil(c[:, 0] + half[:, 0]), x1 + 2, w)
     y2 = np.clip(np.ceil(c[:, 1] + half[:, 1]), y1 + 2, h)
     return np.stack([x1, y1, x2, y2], axis=1).astype(int)
+
+
+def warp_crop(image: np.ndarray, centre: tuple[float, float], half: tuple[float, float], out_size: int) -> np.ndarray:
+    """The window of half-size ``half`` (px) around ``centre`` (x, y, px) of ``image``
+    ((h, w) or (h, w, c) uint8), sub-pixel, resized bilinearly to (out_size, out_size);
+    where the window runs past the frame the edge pixels repeat (it is never clipped).
+    Pixel centres map to pixel centres, so a window of the whole frame equals
+    :func:`preprocess` of it."""
+    sx, sy = out_size / (2.0 * half[0]), out_size / (2.0 * half[1])
+    x0, y0 = centre[0] - half[0], centre[1] - half[1]
+    m = np.array([[sx, 0.0, 0.5 * sx - 0.5 - x0 * sx], [0.0, sy, 0.5 * sy - 0.5 - y0 * sy]])
+    return cv2.warpAffine(image, m, (out_size, out_size), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
