@@ -10,7 +10,8 @@ from windcam.models.shipped import MOTION_ASSETS, SHIPPED_MOTION, resolve_motion
 
 
 @pytest.mark.parametrize(("name", "model", "channels"), [("default", "motion-cnn", 21),
-                                                          ("default-grey", "motion-cnn-grey", 20)])
+                                                          ("default-grey", "motion-cnn-grey", 20),
+                                                          ("default-moving", "motion-cnn", 21)])
 def test_shipped_motion_models(name, model, channels):
     backend, onnx = resolve_motion_model(name)
     assert backend == "onnx" and onnx == MOTION_ASSETS / f"{SHIPPED_MOTION[name]}.onnx"
@@ -18,7 +19,7 @@ def test_shipped_motion_models(name, model, channels):
     assert ckpt.suffix == ".safetensors"
     assert onnx.stat().st_size + ckpt.stat().st_size <= 20e6
     a, b = open_backend(ckpt, backend="torch", threads=1), open_backend(onnx, backend="onnx", threads=1)
-    assert a.header["model"] == b.header["model"] == model
+    assert onnx.stem == SHIPPED_MOTION[name] and a.header["model"] == b.header["model"] == model
     assert a.header["in_channels"] == channels and a.header["task"] == "regression"
     size = a.header["clip"]["out_size"]
     x = np.random.default_rng(0).normal(size=(3, channels, size, size)).astype(np.float32)
@@ -30,3 +31,11 @@ def test_paths_and_unknown_backends():
     assert resolve_motion_model("run/best.safetensors")[0] == "torch"
     with pytest.raises(CheckpointError, match="auto, torch or onnx"):
         resolve_motion_model("run/best.safetensors", "tensorrt")  # type: ignore[arg-type]
+
+
+def test_the_shipped_moving_camera_model_reads_the_default_models_segments():
+    from windcam.estimate.run import open_motion_model
+
+    main, twin = open_motion_model("default", threads=1), open_motion_model("default-moving", threads=1)
+    main.check_twin(twin)  # no error: it cuts the same segments
+    assert twin.norm.flow_mean is not None and twin.path.name == "motion-cnn-moving.onnx"

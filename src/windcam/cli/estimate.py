@@ -21,9 +21,10 @@ def estimate(
                                                        "grey-only twin) | a regression checkpoint "
                                                        "(.safetensors) or its .onnx.")] = "default",
     moving_model: Annotated[Optional[str], typer.Option("--moving-model", help="A second regression model (a name "
-                                                                              "or file as for --model) that reads "
-                                                                              "the trees seen from a moving camera; "
-                                                                              "default: --model reads every tree.")
+                                                                              "or file as for --model; default-moving: "
+                                                                              "the shipped one) that reads the trees "
+                                                                              "seen from a moving camera; default: "
+                                                                              "--model reads every tree.")
                             ] = None,
     model_backend: Annotated[str, typer.Option("--model-backend", help="auto | torch | onnx (auto: ONNX Runtime "
                                                                        "for .onnx and shipped models).")] = "auto",

@@ -58,7 +58,7 @@ class MotionModel:
 
 
 def open_motion_model(spec: str | Path, *, threads: int, backend: str = "auto") -> MotionModel:
-    """A shipped name (``default``, ``default-grey``) or a regression
+    """A shipped name (``default``, ``default-grey``, ``default-moving``) or a regression
     checkpoint / ONNX path on ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`)."""
     from windcam.models.backend import open_backend
     from windcam.models.shipped import resolve_motion_model

@@ -79,7 +79,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
                    lst_offset_h: float | None = None, progress: Progress | None = None) -> EstimateResult:
     """Estimate the wind of every segment of ``video``; write the outputs into ``out``.
 
-    ``model`` is a shipped motion model (``default``, ``default-grey``) or a file, run on
+    ``model`` is a shipped motion model (``default``, ``default-grey``, ``default-moving``) or a file, run on
     ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`); ``moving_model``
     (the same kinds), when given, reads the trees whose window follows a moving camera.
     """
@@ -149,7 +149,8 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
             "moving_share": moving_share(trees), "shipped_model": Path(model).resolve().parent == MOTION_ASSETS}
     if meta["moving_share"] > 0 and meta["shipped_model"] and moving_path is None:
         logger.warning("%s: %.0f%% of the trees read were seen from a moving camera; the shipped motion model "
-                       "reads those far too high (docs/results.md, 'The vehicle')", video,
+                       "reads those far too high; --moving-model default-moving reads them (docs/results.md, "
+                       "'The vehicle')", video,
                        100 * meta["moving_share"])
     by_segment: dict[int, list[dict]] = {}
     for t in tree_rows:

@@ -3,8 +3,11 @@
 ``default`` is the shipped ``motion-cnn`` (20 grey frames + flow channel → km/h), trained
 on simulator single-tree clips only, as the seed trained its motion model on Phase 1 data
 (§4.3.5); ``default-grey`` is its 20-channel twin without the flow channel, for the
-ablation of Table 5.4. Each ships as a ``.safetensors`` checkpoint (PyTorch) and its
-``.onnx`` export (ONNX Runtime, no torch needed).
+ablation of Table 5.4; ``default-moving`` is a ``motion-cnn`` that has also seen crowns
+from simulated drives, cut as ``windcam estimate`` meets them, for the trees seen from a
+moving camera (``windcam estimate --moving-model default-moving``; opt-in). Each ships as
+a ``.safetensors`` checkpoint (PyTorch) and its ``.onnx`` export (ONNX Runtime, no torch
+needed).
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ __all__ = ["MOTION_ASSETS", "SHIPPED_MOTION", "resolve_motion_model"]
 #: Folder of the shipped motion models.
 MOTION_ASSETS = Path(__file__).resolve().parent.parent / "assets" / "motion"
 #: Shipped name → file stem in :data:`MOTION_ASSETS`.
-SHIPPED_MOTION = {"default": "motion-cnn", "default-grey": "motion-cnn-grey"}
+SHIPPED_MOTION = {"default": "motion-cnn", "default-grey": "motion-cnn-grey", "default-moving": "motion-cnn-moving"}
 
 ModelBackend = Literal["auto", "torch", "onnx"]
 
@@ -27,7 +30,7 @@ ModelBackend = Literal["auto", "torch", "onnx"]
 def resolve_motion_model(spec: str | Path, backend: ModelBackend = "auto") -> tuple[str, Path]:
     """``(backend, path)`` for a motion model name or file.
 
-    A shipped name (``default``, ``default-grey``) or a path; ``auto`` picks ONNX Runtime
+    A shipped name (``default``, ``default-grey``, ``default-moving``) or a path; ``auto`` picks ONNX Runtime
     for an ``.onnx`` path and for shipped models (faster on CPU, no torch), PyTorch for a
     checkpoint.
     """
