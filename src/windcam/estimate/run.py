@@ -149,8 +149,8 @@ class StageTimer:
 
 def tree_frames(grey: list[np.ndarray], t_s: np.ndarray, xyxy: np.ndarray, instants_s: np.ndarray, *,
                 spec: ClipSpec, camera: str, order: int) -> tuple[np.ndarray, np.ndarray]:
-    """One tree's crops (n, S, S) of the frames ``grey`` (n images, taken at ``instants_s``)
-    and its integer windows (n, 4), for a track seen at ``t_s`` with boxes ``xyxy``: the
+    """One tree's crops (n, S, S[, c]) of the frames ``grey`` (n luma or colour images,
+    taken at ``instants_s``) and its integer windows (n, 4), for a track seen at ``t_s`` with boxes ``xyxy``: the
     fixed camera's clipped box (as the tripod training crops), the moving camera's
     sub-pixel path that keeps its size past the frame's edge (see
     :mod:`windcam.estimate.windows`)."""

@@ -13,8 +13,8 @@ The moving window is a sub-pixel path (:func:`window_path`) cropped with
 :func:`windcam.features.transform.warp_crop`: it keeps its size where it runs past the
 frame (the edge pixels repeat) instead of being clipped, so the crown does not slide or
 shrink in the crop; a moving crown whose window centre leaves the frame within the
-segment is not read (:func:`centre_in_view`). The fixed window is the integer box :func:`crop_windows` clips to
-the frame, as the tripod training crops are.
+segment is not read (:func:`centre_in_view`). The fixed window is the integer box that
+:func:`crop_windows` clips to the frame, as the tripod training crops are.
 """
 
 from __future__ import annotations

@@ -65,8 +65,8 @@ def warp_crop(image: np.ndarray, centre: tuple[float, float], half: tuple[float,
     """The window of half-size ``half`` (px) around ``centre`` (x, y, px) of ``image``
     ((h, w) or (h, w, c) uint8), sub-pixel, resized bilinearly to (out_size, out_size);
     where the window runs past the frame the edge pixels repeat (it is never clipped).
-    Pixel centres map to pixel centres, so a window of the whole frame equals
-    :func:`preprocess` of it."""
+    Pixel centres map to pixel centres, so a window of the whole frame matches
+    :func:`preprocess` of it (to rounding)."""
     sx, sy = out_size / (2.0 * half[0]), out_size / (2.0 * half[1])
     x0, y0 = centre[0] - half[0], centre[1] - half[1]
     m = np.array([[sx, 0.0, 0.5 * sx - 0.5 - x0 * sx], [0.0, sy, 0.5 * sy - 0.5 - y0 * sy]])
