@@ -5,7 +5,7 @@
 
 For each session video, every ``--step-s`` a segment of the motion model's sampling
 (``ClipSpec``: 20 frames over 2.7 s) is detected (the shipped detector by default) and
-tracked with SORT exactly as the estimate does (``track_segment``, the kept share, and
+tracked with SORT exactly as the estimate does (``kept_tracks``: the kept share, and
 ``readable_tracks``: the camera test, the moving window's centre in view). Each kept crown
 whose window follows a moving camera becomes one piece: every frame of the segment (plus
 one) cropped along the estimate's own moving-camera window
@@ -30,7 +30,7 @@ from windcam.clips.spec import ClipSpec
 from windcam.detect import open_detector
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.run import readable_tracks, tree_frames
-from windcam.estimate.segments import track_segment
+from windcam.estimate.segments import kept_tracks
 from windcam.video.names import parse_start_utc
 from windcam.video.reader import iter_frames
 from windcam.video.writer import VideoWriter
@@ -54,7 +54,7 @@ def write_pieces(video: Path, out: Path, detector, *, spec: ClipSpec, cfg: Estim
     for a in range(0, len(t) - n + 1, max(int(round(step_s * fps)), 1)):
         idx = a + k_inst
         dets = detector.detect([bgr[i] for i in idx])
-        kept = [tr for tr in track_segment(dets, cfg.sort) if len(tr.frames) >= cfg.keep_share * len(idx)]
+        kept = kept_tracks(dets, cfg.sort, keep_share=cfg.keep_share)
         for track, cam in zip(*readable_tracks(kept, t[idx], (bgr[0].shape[1], bgr[0].shape[0]), cfg), strict=True):
             if cam != "moving":
                 continue

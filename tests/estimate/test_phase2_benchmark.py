@@ -1,13 +1,9 @@
 """benchmarks/estimate/phase2.py (docs/results.md's tables) runs end to end on a tiny pair
 of campaigns and writes consistent tables: every ablation row, the sweep, the paired ratio."""
 
-import importlib.util
 import json
-from pathlib import Path
 
 import pytest
-
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "estimate" / "phase2.py"
 
 
 @pytest.fixture(scope="module")
@@ -23,10 +19,8 @@ def campaigns(tmp_path_factory):
     return root
 
 
-def test_phase2_benchmark_writes_every_table(campaigns, tmp_path):
-    spec = importlib.util.spec_from_file_location("phase2_bench", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+def test_phase2_benchmark_writes_every_table(campaigns, tmp_path, bench_script):
+    mod = bench_script("estimate/phase2.py")
     assert mod.main([str(campaigns / "fixed"), str(campaigns / "vehicle"), "--out", str(tmp_path), "--threads",
                      "1"]) == 0
     res = json.loads((tmp_path / "results.json").read_text())

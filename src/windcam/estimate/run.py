@@ -24,7 +24,7 @@ from windcam.detect.detections import Detections
 from windcam.errors import CheckpointError
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.fusion import Fused, fuse
-from windcam.estimate.segments import Segment, TreeTrack, segment_spec, track_segment
+from windcam.estimate.segments import Segment, TreeTrack, kept_tracks, segment_spec
 from windcam.estimate.windows import centre_in_view, window_path
 from windcam.features.transform import padded_boxes, preprocess, warp_crop
 from windcam.train.data import Norm, input_tensor
@@ -184,13 +184,12 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
     margin, size and norm; it must sample the segment as ``spec`` does, see
     :meth:`MotionModel.check_twin`, which callers run once)."""
     timer = timer or StageTimer()
-    n = len(seg.grey)
     end = seg.start_s + spec.clip_s
     empty = Fused(np.nan, np.nan, np.nan, 0)
     if not any(len(d) for d in dets):
         return SegmentEstimate(seg.index, seg.start_s, end, empty, reason="no tree detected", detections=dets)
     with timer("track"):
-        tracks = [t for t in track_segment(dets, cfg.sort) if len(t.frames) >= cfg.keep_share * n]
+        tracks = kept_tracks(dets, cfg.sort, keep_share=cfg.keep_share)
     if not tracks:
         return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
                                reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment")

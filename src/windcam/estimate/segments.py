@@ -22,7 +22,7 @@ from windcam.estimate.config import SortConfig
 from windcam.track.sort import Sort
 from windcam.video.reader import iter_frames, luma
 
-__all__ = ["Segment", "TreeTrack", "iter_segments", "segment_spec", "track_segment"]
+__all__ = ["Segment", "TreeTrack", "iter_segments", "kept_tracks", "segment_spec", "track_segment"]
 
 
 @dataclass(frozen=True)
@@ -91,3 +91,9 @@ def track_segment(dets: list[Detections], cfg: SortConfig | None = None) -> list
             boxes.append(box)
             confs.append(float(conf))
     return [TreeTrack(tid, np.array(f), np.array(b, np.float64), np.array(c)) for tid, (f, b, c) in seen.items()]
+
+
+def kept_tracks(dets: list[Detections], cfg: SortConfig | None = None, *, keep_share: float) -> list[TreeTrack]:
+    """The tracks of :func:`track_segment` reported on at least ``keep_share`` of the
+    segment's sampled frames (one :class:`Detections` per frame in ``dets``)."""
+    return [t for t in track_segment(dets, cfg) if len(t.frames) >= keep_share * len(dets)]

@@ -79,9 +79,10 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
                    lst_offset_h: float | None = None, progress: Progress | None = None) -> EstimateResult:
     """Estimate the wind of every segment of ``video``; write the outputs into ``out``.
 
-    ``model`` is a shipped motion model (``default``, ``default-grey``, ``default-moving``) or a file, run on
-    ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`); ``moving_model``
-    (the same kinds), when given, reads the trees whose window follows a moving camera.
+    ``model`` is a shipped motion model (``default``, ``default-grey``, ``default-moving``)
+    or a file, run on ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`);
+    ``moving_model`` (the same kinds), when given, reads the trees whose window follows a
+    moving camera.
     """
     from windcam.models.shipped import MOTION_ASSETS
 
