@@ -62,3 +62,32 @@ def test_sky_alone_has_no_crowns():
     rng = np.random.default_rng(4)
     img = _scene(rng, [], ground=False)
     assert len(VegetationDetector().detect([img])[0]) == 0
+
+
+def _landscape(rng, crowns):
+    """Sky, a pale haze band, dark wavy hills and a yellow field in bands, and pale mint crowns
+    standing across them (the look of the simulator's phase2 scenes)."""
+    h, w = 180, 320
+    yy, xx = np.mgrid[:h, :w]
+    img = np.zeros((h, w, 3), np.float32)
+    img[:] = np.linspace(225, 190, h)[:, None, None] * np.array([1.0, 0.85, 0.7])  # BGR: pale blue sky
+    crest = 104 + 3 * np.sin(xx / 23.0)
+    img[(yy >= 96) & (yy < crest)] = (215, 220, 222)  # haze
+    img[(yy >= crest) & (yy < 116)] = (95, 105, 70)  # hills
+    img[yy >= 116] = (70, 170, 190)  # field
+    for cx, cy, rx, ry in crowns:
+        crown = ((xx - cx) / rx) ** 2 + ((yy - cy) / ry) ** 2 < 1
+        leaves = rng.normal(0, 12, (h, w, 1))
+        img[crown] = (np.array([165.0, 200.0, 150.0]) + leaves)[crown]
+    return (img + rng.normal(0, 2.0, img.shape)).clip(0, 255).astype(np.uint8)
+
+
+def test_landscape_crowns_in_front_of_haze_and_hills_are_found():
+    rng = np.random.default_rng(5)
+    crowns = [(50, 98, 16, 24), (140, 104, 14, 20), (235, 95, 20, 28)]
+    img = _landscape(rng, crowns)
+    det = VegetationDetector(DetectConfig()).detect([img])[0]
+    truth = np.array([[x - rx, y - ry, x + rx, y + ry] for x, y, rx, ry in crowns], float)
+    # the three most confident boxes are the three crowns: no haze, hill or field box outranks them
+    top = det.xyxy[np.argsort(-det.confidence)[:3]]
+    assert (iou_matrix(truth, top).max(axis=1) > 0.7).all()

@@ -31,6 +31,25 @@ class VegetationConfig(StageConfig):
     min_area_frac: float = Field(0.004, ge=0, le=0.5, description="Smallest crown, share of the frame area.")
     split_min_dist_frac: float = Field(1.0, ge=0, le=2, description="Watershed seeds (distance-transform "
                                                                    "maxima) must lie this many crown radii apart.")
+    # frames with a level horizon (a landscape: sky, hills, ground in bands)
+    row_span_px: int = Field(4, ge=0, le=20, description="Landscape frames: a pixel's background is the typical "
+                                                         "colour of its row or of a row this many px (at "
+                                                         "work_width) above or below, whichever is nearest.")
+    contrast_min: float = Field(6.0, ge=0, description="Landscape frames: a crown pixel is at least this far "
+                                                       "(CIELAB ΔE, L on 0–100) from its background and greener "
+                                                       "than it (lower a*).")
+    contrast_steps: tuple[float, ...] = Field((10.0, 15.0), description="Landscape frames: further contrast "
+                                              "thresholds (ΔE) whose crowns are offered too, at step_weight × "
+                                              "their confidence (touching crowns part at a higher threshold).")
+    step_weight: float = Field(0.3, ge=0, le=1, description="Confidence factor of the contrast_steps crowns.")
+    contrast_full: float = Field(15.0, gt=0, description="Landscape frames: a crown's mean contrast (ΔE) at "
+                                                         "which its confidence is no longer lowered.")
+    green_full: float = Field(10.0, gt=0, description="Landscape frames: how much greener than its background "
+                                                      "(mean −Δa*) a crown must be for full confidence.")
+    landscape_close_frac: float = Field(0.016, ge=0, le=0.2, description="Landscape frames: closing kernel, share "
+                                                                         "of the frame width.")
+    landscape_min_area_frac: float = Field(0.001, ge=0, le=0.5, description="Landscape frames: smallest crown, "
+                                                                            "share of the frame area.")
 
 
 class DetectConfig(StageConfig):

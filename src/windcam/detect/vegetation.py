@@ -1,16 +1,29 @@
 """A training-free crown detector: foliage by colour and texture, crowns by morphology.
 
 For footage with no annotated frames and no trained weights. Per frame, at
-``work_width`` px:
+``work_width`` px, the sky is found first: bright, smooth, not green, connected to the top;
+the horizon in each column is its lowest sky pixel (:func:`foliage_mask`). Then one of two
+routes:
+
+*Landscape* (the frame has a level horizon: sky, haze, hills and ground lie in bands):
+
+1. each row's background colour is its median (CIELAB), taken again without the pixels
+   that stood out; a pixel's *contrast* is its distance to the nearest background of its
+   row or of the rows ``row_span_px`` around it (a hill's crest rises and falls);
+2. crown pixels contrast by ``contrast_min`` and are greener (lower a*) than that
+   background; closing, connected components, one box each (:func:`landscape_crowns`);
+3. confidence from the box's fill and shape, its mean contrast and greenness; crowns found
+   at the higher ``contrast_steps`` are offered too, at ``step_weight`` of theirs (touching
+   crowns part where the contrast between them dips).
+
+*Close-up* (no level horizon: a crown filling the frame, sky behind it):
 
 1. *foliage*: excess green ``2g − r − b`` of the chromaticities above ``exg_min`` (leaves,
-   green or yellowing), or dark and textured against the sky (bare branches);
-2. *sky*: bright, smooth, not green; the horizon in each column is the lowest sky pixel,
-   spread sideways by a running maximum (a crown hides the sky behind it, not beside it),
-   and foliage below it (grass, hedges, hills) is ground, not crown;
-3. opening (drops trunks and twigs), closing (joins a crown's leaves), connected
-   components, and a distance-transform watershed that splits touching crowns;
-4. confidence from the share of foliage inside the box and the box's shape.
+   green or yellowing), or far in colour from the sky in its row (pale or sunlit crowns);
+2. opening (drops trunks and twigs), closing (joins a crown's leaves), connected
+   components, and a distance-transform watershed that splits touching crowns
+   (:func:`crowns`);
+3. confidence from the share of foliage inside the box and the box's shape.
 """
 
 from __future__ import annotations
@@ -22,7 +35,7 @@ from windcam.detect.boxes import nms
 from windcam.detect.config import DetectConfig, VegetationConfig
 from windcam.detect.detections import Detections
 
-__all__ = ["VegetationDetector", "crowns", "foliage_mask"]
+__all__ = ["VegetationDetector", "crowns", "foliage_mask", "landscape_crowns", "row_contrast"]
 
 
 def _odd(n: float) -> int:
@@ -38,23 +51,28 @@ def foliage_mask(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, 
     horizon : ndarray, shape (W,), or None
         The horizon row of each column, where the frame has a level one.
     """
-    f = frame.astype(np.float32)
-    b, g, r = f[..., 0], f[..., 1], f[..., 2]
-    exg = (2 * g - r - b) / (r + g + b + 1.0)
-    grey = cv2.GaussianBlur(cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY).astype(np.float32), (0, 0), 1.0)
-    texture = cv2.blur(np.abs(cv2.Laplacian(grey, cv2.CV_32F, ksize=3)), (5, 5))  # sensor noise blurred away
+    sky, horizon, green = _sky_and_horizon(frame, cfg)
     lab = cv2.cvtColor(cv2.GaussianBlur(frame, (0, 0), 2.0), cv2.COLOR_BGR2LAB).astype(np.float32)
-    sky = _sky(~(exg > cfg.exg_min) & (texture < cfg.texture_min))
-    green = (exg > cfg.exg_min) & (grey > 12)
     unlike_sky = _far_from_rows(lab, sky, cfg.sky_colour_dist)
     foliage = ~sky & (green | unlike_sky)  # by colour: texture also rings the horizon
-    horizon = _horizon(sky)
     if horizon is None:
         return foliage, None  # no ground band: a close-up, or sky down to the frame's bottom
     ground = np.arange(frame.shape[0])[:, None] > horizon[None, :] + 2
     # in front of the ground, a crown differs in colour from its row's ground
     in_front = _far_from_rows(lab, ground, cfg.ground_colour_dist)
     return foliage & (~ground | in_front), horizon
+
+
+def _sky_and_horizon(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+    """The sky (H, W) bool, the horizon row of each column (W,) or ``None``, and the green
+    pixels (H, W) bool of a BGR frame."""
+    f = frame.astype(np.float32)
+    b, g, r = f[..., 0], f[..., 1], f[..., 2]
+    exg = (2 * g - r - b) / (r + g + b + 1.0)
+    grey = cv2.GaussianBlur(cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY).astype(np.float32), (0, 0), 1.0)
+    texture = cv2.blur(np.abs(cv2.Laplacian(grey, cv2.CV_32F, ksize=3)), (5, 5))  # sensor noise blurred away
+    sky = _sky(~(exg > cfg.exg_min) & (texture < cfg.texture_min))
+    return sky, _horizon(sky), (exg > cfg.exg_min) & (grey > 12)
 
 
 def _sky(smooth: np.ndarray) -> np.ndarray:
@@ -174,6 +192,95 @@ def _split(component: np.ndarray, cfg: VegetationConfig) -> list[np.ndarray]:
     return [(markers == s) & component for s in range(2, n_seeds + 1)]
 
 
+def _lab(frame: np.ndarray, blur_px: float) -> np.ndarray:
+    """CIELAB of a BGR uint8 frame, float32 (H, W, 3): L on 0–100, a* and b* centred on 0."""
+    lab = cv2.cvtColor(cv2.GaussianBlur(frame, (0, 0), blur_px), cv2.COLOR_BGR2LAB).astype(np.float32)
+    lab[..., 0] *= 100 / 255
+    lab[..., 1:] -= 128
+    return lab
+
+
+def _row_medians(lab: np.ndarray, exclude: np.ndarray | None) -> np.ndarray:
+    """Median colour (H, 3) of each row, leaving out ``exclude`` where a fifth of the row remains."""
+    h, w = lab.shape[:2]
+    everything = np.median(lab, axis=1)
+    if exclude is None:
+        return everything
+    keep = (~exclude).sum(axis=1)
+    ordered = np.sort(np.where(exclude[..., None], np.inf, lab), axis=1)  # excluded pixels sort last
+    middle = np.take_along_axis(ordered, np.maximum(keep - 1, 0)[:, None, None] // 2, axis=1)[:, 0]
+    return np.where((keep >= 0.2 * w)[:, None], middle, everything).astype(np.float32)
+
+
+def _nearest_background(lab: np.ndarray, background: np.ndarray, span: int) -> tuple[np.ndarray, np.ndarray]:
+    """Distance (H, W) to the nearest row background within ``span`` rows, and that row (H, W)."""
+    h = lab.shape[0]
+    best = np.full(lab.shape[:2], np.inf, np.float32)
+    row = np.zeros(lab.shape[:2], np.intp)
+    planes = [np.ascontiguousarray(lab[..., c]) for c in range(3)]
+    d2 = np.empty(lab.shape[:2], np.float32)
+    tmp = np.empty_like(d2)
+    for dy in range(-span, span + 1):
+        rows = np.clip(np.arange(h) + dy, 0, h - 1)
+        d2.fill(0)
+        for c in range(3):
+            np.subtract(planes[c], background[rows, c][:, None], out=tmp)
+            d2 += tmp * tmp
+        closer = d2 < best
+        np.copyto(best, d2, where=closer)
+        np.copyto(row, rows[:, None], where=closer)
+    return np.sqrt(best), row
+
+
+def row_contrast(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, np.ndarray]:
+    """How a landscape frame's pixels stand out from the background of their rows.
+
+    Parameters
+    ----------
+    frame : ndarray, shape (H, W, 3), uint8
+        BGR, at the working size.
+    cfg : VegetationConfig
+
+    Returns
+    -------
+    contrast : ndarray, shape (H, W), float32
+        CIELAB distance (ΔE, L on 0–100) to the nearest background of the pixel's row or of
+        the ``row_span_px`` rows around it.
+    greener : ndarray, shape (H, W), float32
+        How much lower the pixel's a* is than that background's (positive: greener).
+    """
+    lab = _lab(frame, 1.0)
+    first, _ = _nearest_background(lab, _row_medians(lab, None), cfg.row_span_px)
+    background = _row_medians(lab, first > max(cfg.contrast_min, 8.0))  # again, without what stood out
+    contrast, row = _nearest_background(lab, background, cfg.row_span_px)
+    return contrast, background[row, 1] - lab[..., 1]
+
+
+def landscape_crowns(contrast: np.ndarray, greener: np.ndarray, cfg: VegetationConfig, *,
+                     contrast_min: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Crown boxes (n, 4) xyxy and confidences (n,) from :func:`row_contrast`'s maps.
+
+    A crown is a connected region (after closing) of pixels at least ``contrast_min``
+    (default ``cfg.contrast_min``) from their background and greener than it, of at least
+    ``landscape_min_area_frac`` of the frame. Its confidence is its fill and shape
+    (as :func:`crowns`' boxes), times ``(mean contrast / contrast_full)³`` and
+    ``mean greenness / green_full``, each capped at 1.
+    """
+    h, w = contrast.shape
+    mask = ((contrast > (cfg.contrast_min if contrast_min is None else contrast_min)) & (greener > 0))
+    k = _odd(w * cfg.landscape_close_frac)
+    m = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+    big = np.nonzero(stats[1:, cv2.CC_STAT_AREA] >= cfg.landscape_min_area_frac * h * w)[0] + 1
+    xyxy = np.array([[x, y, x + bw, y + bh] for x, y, bw, bh in stats[big, :4]], np.float32).reshape(-1, 4)
+    fill = stats[big, cv2.CC_STAT_AREA] / np.maximum((xyxy[:, 2] - xyxy[:, 0]) * (xyxy[:, 3] - xyxy[:, 1]), 1)
+    sums = [np.bincount(labels.ravel(), weights=v.ravel(), minlength=n) for v in (contrast, greener)]
+    mean_c, mean_g = (s[big] / stats[big, cv2.CC_STAT_AREA] for s in sums)
+    conf = _confidence(xyxy, fill.astype(np.float32), w) * np.clip(mean_c / cfg.contrast_full, 0, 1) ** 3 \
+        * np.clip(mean_g / cfg.green_full, 0, 1)
+    return xyxy, conf.astype(np.float32)
+
+
 def _confidence(xyxy: np.ndarray, fill: np.ndarray, width: int) -> np.ndarray:
     """Foliage fill of the box, lowered for boxes flatter than 1:2 (0 at 1:5: hedges, strips
     of ground) or spanning the whole frame width."""
@@ -208,9 +315,20 @@ class VegetationDetector:
         scale = min(v.work_width / w0, 1.0)
         small = frame if scale == 1.0 else cv2.resize(frame, (round(w0 * scale), round(h0 * scale)),
                                                       interpolation=cv2.INTER_AREA)
-        mask, horizon = foliage_mask(small, v)
-        xyxy, fill = crowns(mask, v, horizon)
-        conf = _confidence(xyxy, fill, small.shape[1])
+        if _sky_and_horizon(small, v)[1] is None:  # a close-up
+            mask, horizon = foliage_mask(small, v)
+            xyxy, fill = crowns(mask, v, horizon)
+            conf = _confidence(xyxy, fill, small.shape[1])
+        else:
+            xyxy, conf = self._landscape(small)
         keep = nms(xyxy, conf, iou_threshold=self.cfg.iou_threshold, score_threshold=self.cfg.conf_threshold,
                    max_det=self.cfg.max_det)
         return Detections(xyxy[keep] / scale, conf[keep])
+
+    def _landscape(self, small: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        v = self.cfg.vegetation
+        contrast, greener = row_contrast(small, v)
+        found = [landscape_crowns(contrast, greener, v)]
+        found += [(b, c * v.step_weight) for b, c in
+                  (landscape_crowns(contrast, greener, v, contrast_min=t) for t in v.contrast_steps)]
+        return np.concatenate([b for b, _ in found]), np.concatenate([c for _, c in found])
