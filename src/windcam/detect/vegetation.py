@@ -52,15 +52,21 @@ def foliage_mask(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, 
         The horizon row of each column, where the frame has a level one.
     """
     sky, horizon, green = _sky_and_horizon(frame, cfg)
+    return _foliage(frame, sky, horizon, green, cfg), horizon
+
+
+def _foliage(frame: np.ndarray, sky: np.ndarray, horizon: np.ndarray | None, green: np.ndarray,
+             cfg: VegetationConfig) -> np.ndarray:
+    """:func:`foliage_mask`'s mask, given :func:`_sky_and_horizon`'s results."""
     lab = cv2.cvtColor(cv2.GaussianBlur(frame, (0, 0), 2.0), cv2.COLOR_BGR2LAB).astype(np.float32)
     unlike_sky = _far_from_rows(lab, sky, cfg.sky_colour_dist)
     foliage = ~sky & (green | unlike_sky)  # by colour: texture also rings the horizon
     if horizon is None:
-        return foliage, None  # no ground band: a close-up, or sky down to the frame's bottom
+        return foliage  # no ground band: a close-up, or sky down to the frame's bottom
     ground = np.arange(frame.shape[0])[:, None] > horizon[None, :] + 2
     # in front of the ground, a crown differs in colour from its row's ground
     in_front = _far_from_rows(lab, ground, cfg.ground_colour_dist)
-    return foliage & (~ground | in_front), horizon
+    return foliage & (~ground | in_front)
 
 
 def _sky_and_horizon(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
@@ -192,6 +198,11 @@ def _split(component: np.ndarray, cfg: VegetationConfig) -> list[np.ndarray]:
     return [(markers == s) & component for s in range(2, n_seeds + 1)]
 
 
+#: ΔE from the first row medians above which a pixel is left out of the second (the crowns
+#: themselves would pull a row's median towards them)
+_STANDS_OUT = 8.0
+
+
 def _lab(frame: np.ndarray, blur_px: float) -> np.ndarray:
     """CIELAB of a BGR uint8 frame, float32 (H, W, 3): L on 0–100, a* and b* centred on 0."""
     lab = cv2.cvtColor(cv2.GaussianBlur(frame, (0, 0), blur_px), cv2.COLOR_BGR2LAB).astype(np.float32)
@@ -251,7 +262,7 @@ def row_contrast(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, 
     """
     lab = _lab(frame, 1.0)
     first, _ = _nearest_background(lab, _row_medians(lab, None), cfg.row_span_px)
-    background = _row_medians(lab, first > max(cfg.contrast_min, 8.0))  # again, without what stood out
+    background = _row_medians(lab, first > max(cfg.contrast_min, _STANDS_OUT))  # again, without what stood out
     contrast, row = _nearest_background(lab, background, cfg.row_span_px)
     return contrast, background[row, 1] - lab[..., 1]
 
@@ -315,9 +326,9 @@ class VegetationDetector:
         scale = min(v.work_width / w0, 1.0)
         small = frame if scale == 1.0 else cv2.resize(frame, (round(w0 * scale), round(h0 * scale)),
                                                       interpolation=cv2.INTER_AREA)
-        if _sky_and_horizon(small, v)[1] is None:  # a close-up
-            mask, horizon = foliage_mask(small, v)
-            xyxy, fill = crowns(mask, v, horizon)
+        sky, horizon, green = _sky_and_horizon(small, v)
+        if horizon is None:  # a close-up
+            xyxy, fill = crowns(_foliage(small, sky, None, green, v), v)
             conf = _confidence(xyxy, fill, small.shape[1])
         else:
             xyxy, conf = self._landscape(small)
