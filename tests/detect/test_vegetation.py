@@ -7,7 +7,7 @@ import pytest
 from tests.conftest import DATA, fixture_path
 from windcam.detect import DetectConfig, open_detector
 from windcam.detect.boxes import iou_matrix
-from windcam.detect.vegetation import VegetationDetector, foliage_mask
+from windcam.detect.vegetation import VegetationDetector, foliage_mask, row_contrast
 
 
 @pytest.fixture(scope="module")
@@ -91,3 +91,20 @@ def test_landscape_crowns_in_front_of_haze_and_hills_are_found():
     # the three most confident boxes are the three crowns: no haze, hill or field box outranks them
     top = det.xyxy[np.argsort(-det.confidence)[:3]]
     assert (iou_matrix(truth, top).max(axis=1) > 0.7).all()
+
+
+def test_row_contrast_is_low_on_the_bands_and_high_on_a_crown():
+    rng = np.random.default_rng(6)
+    crowns = [(160, 100, 18, 26)]
+    img = _landscape(rng, crowns)
+    v = DetectConfig().vegetation
+    contrast, greener = row_contrast(img, v)
+    yy, xx = np.mgrid[:img.shape[0], :img.shape[1]]
+    cx, cy, rx, ry = crowns[0]
+    inside = ((xx - cx) / (rx - 3)) ** 2 + ((yy - cy) / (ry - 3)) ** 2 < 1
+    outside = ((xx - cx) / (rx + 3)) ** 2 + ((yy - cy) / (ry + 3)) ** 2 > 1
+    # the crest rises and falls by 3 rows, within row_span_px: sky, haze, hills and field all
+    # sit close to a background of their own rows
+    assert np.percentile(contrast[outside], 99) < v.contrast_min
+    assert np.median(contrast[inside]) > 2 * v.contrast_min
+    assert (greener[inside] > 0).mean() > 0.95
