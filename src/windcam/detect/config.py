@@ -12,25 +12,33 @@ __all__ = ["DetectConfig", "VegetationConfig"]
 
 
 class VegetationConfig(StageConfig):
-    """The training-free detector: foliage by colour and texture, crowns by morphology."""
+    """The training-free detector: foliage by colour and texture, crowns by morphology.
+
+    ``exg_min`` and ``texture_min`` find the sky (and so the horizon) in every frame; the
+    close-up fields serve frames without a level horizon, the landscape fields the others.
+    """
 
     work_width: int = Field(320, ge=64, le=1920, description="Frames are analysed at this width, px.")
     exg_min: float = Field(0.04, ge=-1, le=1, description="Excess green (2g − r − b of chromaticities) above "
-                                                          "which a pixel is foliage.")
+                                                          "which a pixel is foliage, not sky.")
     texture_min: float = Field(6.0, ge=0, description="Mean |Laplacian| (grey levels, after a 1 px blur) that "
                                                             "separates textured foliage from smooth sky.")
-    sky_colour_dist: float = Field(18.0, ge=0, description="Above the horizon, a pixel this far (CIELAB) from "
+    sky_colour_dist: float = Field(18.0, ge=0, description="Close-up frames: a pixel this far (CIELAB) from "
                                                            "its row's sky colour is foliage (pale or sunlit "
                                                            "crowns that are not green).")
-    ground_colour_dist: float = Field(18.0, ge=0, description="Below the horizon, a pixel this far (CIELAB) from "
-                                                              "its row's ground colour is a crown in front.")
-    open_frac: float = Field(0.025, ge=0, le=0.2, description="Opening kernel, share of the frame width: "
-                                                              "removes trunks, twigs and specks.")
-    close_frac: float = Field(0.02, ge=0, le=0.2, description="Closing kernel, share of the frame width: joins "
-                                                              "a crown's leaves and branches.")
-    min_area_frac: float = Field(0.004, ge=0, le=0.5, description="Smallest crown, share of the frame area.")
-    split_min_dist_frac: float = Field(1.0, ge=0, le=2, description="Watershed seeds (distance-transform "
-                                                                   "maxima) must lie this many crown radii apart.")
+    ground_colour_dist: float = Field(18.0, ge=0, description="foliage_mask below a horizon: a pixel this far "
+                                                              "(CIELAB) from its row's ground colour is a crown "
+                                                              "in front (the detector takes the landscape route "
+                                                              "there).")
+    open_frac: float = Field(0.025, ge=0, le=0.2, description="Close-up frames: opening kernel, share of the "
+                                                              "frame width: removes trunks, twigs and specks.")
+    close_frac: float = Field(0.02, ge=0, le=0.2, description="Close-up frames: closing kernel, share of the "
+                                                              "frame width: joins a crown's leaves and branches.")
+    min_area_frac: float = Field(0.004, ge=0, le=0.5, description="Close-up frames: smallest crown, share of the "
+                                                                  "frame area.")
+    split_min_dist_frac: float = Field(1.0, ge=0, le=2, description="Close-up frames: watershed seeds "
+                                                                   "(distance-transform maxima) must lie this "
+                                                                   "many crown radii apart.")
     # frames with a level horizon (a landscape: sky, hills, ground in bands)
     row_span_px: int = Field(4, ge=0, le=20, description="Landscape frames: a pixel's background is the typical "
                                                          "colour of its row or of a row this many px (at "
