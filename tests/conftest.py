@@ -4,6 +4,7 @@ local HTTP server, and a guard that fails any test reaching beyond loopback."""
 from __future__ import annotations
 
 import http.server
+import importlib.util
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -13,6 +14,7 @@ from pathlib import Path
 import pytest
 
 DATA = Path(__file__).resolve().parent / "data"
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 ECCC = DATA / "eccc"
 MOT15 = DATA / "mot15"
 TREE_VIDEO = DATA / "video" / "tree_window.mp4"
@@ -64,6 +66,19 @@ def network_attempts(monkeypatch: pytest.MonkeyPatch) -> list[object]:
     monkeypatch.setattr(socket.socket, "connect", guarded)
     monkeypatch.setattr(socket, "getaddrinfo", resolve)
     return attempts
+
+
+@pytest.fixture(scope="session")
+def bench_script() -> Callable[[str], object]:
+    """Load a script under benchmarks/ as a module: ``bench_script("motion/crown_videos.py")``."""
+
+    def load(rel: str) -> object:
+        spec = importlib.util.spec_from_file_location(Path(rel).stem, BENCHMARKS / rel)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        return mod
+
+    return load
 
 
 @pytest.fixture(scope="session")

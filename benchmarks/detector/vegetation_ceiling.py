@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import cv2
@@ -33,10 +33,36 @@ from windcam.detect.metrics import detection_metrics
 from windcam.sim.build import build_scene
 from windcam.sim.config import SimConfig
 from windcam.sim.run import campaign
-from windcam.sim.scene import _crown_boxes, _draw_tree, _shift, project
+from windcam.sim.scene import Scene, _crown_boxes, _draw_tree, _shift, project
 
 HERE = Path(__file__).parent
 WORK_WIDTH = 320
+
+
+def tree_labels(scene: Scene) -> Iterator[np.ndarray]:
+    """Per frame of ``scene``: (H, W) int32, the index of the tree seen at each pixel (alpha
+    over half; nearer trees cover farther ones, as ``render`` draws them), −1 elsewhere."""
+    proj = project(scene)
+    w, h, m = scene.width, scene.height, scene.margin
+    buf = np.empty((h + 1, w + 1, 3), np.uint8)
+    white = []
+    for t in scene.trees:
+        rgba = t.sprite.rgba.copy()
+        rgba[..., :3] = 255
+        white.append(dataclasses.replace(t, sprite=dataclasses.replace(t.sprite, rgba=rgba)))
+    depth = np.array([t.depth_m for t in scene.trees])
+    for i in range(scene.n_frames):
+        label = np.full((h, w), -1, np.int32)
+        seen = np.flatnonzero(proj.visible[:, i])
+        for k in seen[np.argsort(-proj.forward_m[seen, i] - 1e-6 * depth[seen])]:  # as render(): far first
+            canvas = np.zeros((h + 2 * m, w + 2 * m, 3), np.uint8)
+            t, sc = white[k], float(proj.scale[k, i])
+            bx, by = t.sprite.base_xy
+            _draw_tree(canvas, t, i, proj.u_px[k, i] - bx * sc + m, proj.base_y[k, i] - by * sc + m, sc)
+            frame = _shift(canvas, scene.cam_px[i], m, (w, h), buf) if scene.cam_px is not None \
+                else canvas[m:m + h, m:m + w]
+            label[frame[..., 0] > 127] = k
+        yield label
 
 
 def crown_labels(cfg: SimConfig, every_s: float = 2.0) -> dict[tuple[str, int], np.ndarray]:
@@ -46,27 +72,12 @@ def crown_labels(cfg: SimConfig, every_s: float = 2.0) -> dict[tuple[str, int], 
     out = {}
     for plan in plans:
         scene, spec = build_scene(cfg, plan, syn)
-        proj = project(scene)
-        boxes = _crown_boxes(scene, proj)
-        w, h, m = scene.width, scene.height, scene.margin
-        buf = np.empty((h + 1, w + 1, 3), np.uint8)
-        white = []
-        for t in scene.trees:
-            rgba = t.sprite.rgba.copy()
-            rgba[..., :3] = 255
-            white.append(dataclasses.replace(t, sprite=dataclasses.replace(t.sprite, rgba=rgba)))
-        depth = np.array([t.depth_m for t in scene.trees])
-        for i in range(0, scene.n_frames, max(round(every_s * scene.fps), 1)):
-            label = np.full((h, w), -1, np.int32)
-            seen = np.flatnonzero(proj.visible[:, i])
-            for k in seen[np.argsort(-proj.forward_m[seen, i] - 1e-6 * depth[seen])]:  # as render(): far first
-                canvas = np.zeros((h + 2 * m, w + 2 * m, 3), np.uint8)
-                t, sc = white[k], float(proj.scale[k, i])
-                bx, by = t.sprite.base_xy
-                _draw_tree(canvas, t, i, proj.u_px[k, i] - bx * sc + m, proj.base_y[k, i] - by * sc + m, sc)
-                frame = _shift(canvas, scene.cam_px[i], m, (w, h), buf) if scene.cam_px is not None \
-                    else canvas[m:m + h, m:m + w]
-                label[frame[..., 0] > 127] = k
+        boxes = _crown_boxes(scene, project(scene))
+        h, w = scene.height, scene.width
+        every = max(round(every_s * scene.fps), 1)
+        for i, label in enumerate(tree_labels(scene)):
+            if i % every:
+                continue
             crown = np.full_like(label, -1)
             for k in np.unique(label[label >= 0]):
                 x1, y1, x2, y2 = np.clip(np.round(boxes[k, i]), 0, [w, h, w, h]).astype(int)

@@ -1,24 +1,6 @@
 """Fixtures of the estimate tests: a tiny motion model and a small simulated multi-tree video."""
 
-import importlib.util
-from pathlib import Path
-
 import pytest
-
-BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
-
-
-@pytest.fixture(scope="session")
-def bench_script():
-    """Load a script under benchmarks/ as a module: ``bench_script("motion/crown_videos.py")``."""
-
-    def load(rel: str):
-        spec = importlib.util.spec_from_file_location(Path(rel).stem, BENCHMARKS / rel)
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-        return mod
-
-    return load
 
 
 @pytest.fixture(scope="session")
