@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
 import cv2
@@ -39,9 +39,10 @@ HERE = Path(__file__).parent
 WORK_WIDTH = 320
 
 
-def tree_labels(scene: Scene) -> Iterator[np.ndarray]:
-    """Per frame of ``scene``: (H, W) int32, the index of the tree seen at each pixel (alpha
-    over half; nearer trees cover farther ones, as ``render`` draws them), −1 elsewhere."""
+def tree_labels(scene: Scene, frames: Iterable[int] | None = None) -> Iterator[np.ndarray]:
+    """Per frame of ``scene`` (or of ``frames``, indices): (H, W) int32, the index of the tree
+    seen at each pixel (alpha over half; nearer trees cover farther ones, as ``render`` draws
+    them), −1 elsewhere."""
     proj = project(scene)
     w, h, m = scene.width, scene.height, scene.margin
     buf = np.empty((h + 1, w + 1, 3), np.uint8)
@@ -51,7 +52,7 @@ def tree_labels(scene: Scene) -> Iterator[np.ndarray]:
         rgba[..., :3] = 255
         white.append(dataclasses.replace(t, sprite=dataclasses.replace(t.sprite, rgba=rgba)))
     depth = np.array([t.depth_m for t in scene.trees])
-    for i in range(scene.n_frames):
+    for i in range(scene.n_frames) if frames is None else frames:
         label = np.full((h, w), -1, np.int32)
         seen = np.flatnonzero(proj.visible[:, i])
         for k in seen[np.argsort(-proj.forward_m[seen, i] - 1e-6 * depth[seen])]:  # as render(): far first
@@ -74,10 +75,8 @@ def crown_labels(cfg: SimConfig, every_s: float = 2.0) -> dict[tuple[str, int], 
         scene, spec = build_scene(cfg, plan, syn)
         boxes = _crown_boxes(scene, project(scene))
         h, w = scene.height, scene.width
-        every = max(round(every_s * scene.fps), 1)
-        for i, label in enumerate(tree_labels(scene)):
-            if i % every:
-                continue
+        exported = range(0, scene.n_frames, max(round(every_s * scene.fps), 1))
+        for i, label in zip(exported, tree_labels(scene, exported), strict=True):
             crown = np.full_like(label, -1)
             for k in np.unique(label[label >= 0]):
                 x1, y1, x2, y2 = np.clip(np.round(boxes[k, i]), 0, [w, h, w, h]).astype(int)
