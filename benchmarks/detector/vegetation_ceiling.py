@@ -88,11 +88,8 @@ def crown_labels(cfg: SimConfig, every_s: float = 2.0) -> dict[tuple[str, int], 
 
 def region_boxes(mask: np.ndarray, min_area_frac: float = 0.001) -> Detections:
     """One box per connected region of a (H, W) bool mask, confidence its fill and shape."""
-    n, _, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
-    big = np.nonzero(stats[1:, cv2.CC_STAT_AREA] >= min_area_frac * mask.size)[0] + 1
-    xyxy = np.array([[x, y, x + bw, y + bh] for x, y, bw, bh in stats[big, :4]], np.float32).reshape(-1, 4)
-    fill = stats[big, cv2.CC_STAT_AREA] / np.maximum((xyxy[:, 2] - xyxy[:, 0]) * (xyxy[:, 3] - xyxy[:, 1]), 1)
-    return Detections(xyxy, veg._confidence(xyxy, fill.astype(np.float32), mask.shape[1]))
+    _, _, xyxy, fill = veg.regions(mask, min_area_frac)
+    return Detections(xyxy, veg._confidence(xyxy, fill, mask.shape[1]))
 
 
 def instance_boxes(crown: np.ndarray) -> Detections:

@@ -35,7 +35,7 @@ from windcam.detect.boxes import nms
 from windcam.detect.config import DetectConfig, VegetationConfig
 from windcam.detect.detections import Detections
 
-__all__ = ["VegetationDetector", "crowns", "foliage_mask", "landscape_crowns", "row_contrast"]
+__all__ = ["VegetationDetector", "crowns", "foliage_mask", "landscape_crowns", "regions", "row_contrast"]
 
 
 def _odd(n: float) -> int:
@@ -277,19 +277,29 @@ def landscape_crowns(contrast: np.ndarray, greener: np.ndarray, cfg: VegetationC
     (as :func:`crowns`' boxes), times ``(mean contrast / contrast_full)³`` and
     ``mean greenness / green_full``, each capped at 1.
     """
-    h, w = contrast.shape
+    w = contrast.shape[1]
     mask = ((contrast > (cfg.contrast_min if contrast_min is None else contrast_min)) & (greener > 0))
     k = _odd(w * cfg.landscape_close_frac)
     m = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
-    big = np.nonzero(stats[1:, cv2.CC_STAT_AREA] >= cfg.landscape_min_area_frac * h * w)[0] + 1
-    xyxy = np.array([[x, y, x + bw, y + bh] for x, y, bw, bh in stats[big, :4]], np.float32).reshape(-1, 4)
-    fill = stats[big, cv2.CC_STAT_AREA] / np.maximum((xyxy[:, 2] - xyxy[:, 0]) * (xyxy[:, 3] - xyxy[:, 1]), 1)
-    sums = [np.bincount(labels.ravel(), weights=v.ravel(), minlength=n) for v in (contrast, greener)]
-    mean_c, mean_g = (s[big] / stats[big, cv2.CC_STAT_AREA] for s in sums)
-    conf = _confidence(xyxy, fill.astype(np.float32), w) * np.clip(mean_c / cfg.contrast_full, 0, 1) ** 3 \
+    labels, big, xyxy, fill = regions(m, cfg.landscape_min_area_frac)
+    n = int(labels.max()) + 1
+    area = np.bincount(labels.ravel(), minlength=n)[big]
+    mean_c, mean_g = (np.bincount(labels.ravel(), weights=v.ravel(), minlength=n)[big] / area
+                      for v in (contrast, greener))
+    conf = _confidence(xyxy, fill, w) * np.clip(mean_c / cfg.contrast_full, 0, 1) ** 3 \
         * np.clip(mean_g / cfg.green_full, 0, 1)
     return xyxy, conf.astype(np.float32)
+
+
+def regions(mask: np.ndarray, min_area_frac: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The connected regions (8-connected) of a (H, W) mask covering at least
+    ``min_area_frac`` of it: the label image (H, W), their labels (n,), boxes (n, 4) xyxy
+    and fills (n,) (share of the box the region covers)."""
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    big = np.nonzero(stats[1:, cv2.CC_STAT_AREA] >= min_area_frac * mask.size)[0] + 1
+    xyxy = np.array([[x, y, x + bw, y + bh] for x, y, bw, bh in stats[big, :4]], np.float32).reshape(-1, 4)
+    fill = stats[big, cv2.CC_STAT_AREA] / np.maximum((xyxy[:, 2] - xyxy[:, 0]) * (xyxy[:, 3] - xyxy[:, 1]), 1)
+    return labels, big, xyxy, fill.astype(np.float32)
 
 
 def _confidence(xyxy: np.ndarray, fill: np.ndarray, width: int) -> np.ndarray:
