@@ -9,6 +9,8 @@ rest is lost"):
 - the union of those pixels (a perfect foliage mask), one box per connected region;
 - the same mask through the close-up route's morphology (``vegetation.crowns``);
 - the landscape route's regions (``landscape_crowns``) with every pixel outside a crown removed;
+- those regions cut by tree: each region's pixels of each crown, one box each (a perfect
+  split of touching and overlapping crowns, and no false pixels);
 - the ``vegetation`` detector itself.
 
     python benchmarks/detector/vegetation_ceiling.py OUT/y_U     (run.sh's export; ~3 min)
@@ -136,14 +138,22 @@ def main() -> None:
         return region_boxes(small_crowns[j] >= 0)
 
     def contrast_in_crowns(j: int) -> Detections:
-        contrast, greener = veg.row_contrast(small[j], cfg)
-        return Detections(*veg.landscape_crowns(np.where(small_crowns[j] >= 0, contrast, 0), greener, cfg))
+        rc = veg.row_contrast(small[j], cfg)
+        rc = dataclasses.replace(rc, contrast=np.where(small_crowns[j] >= 0, rc.contrast, 0))
+        return Detections(*veg.landscape_crowns(rc, cfg))
+
+    def regions_by_tree(j: int) -> Detections:
+        labels, _ = veg.landscape_regions(veg.row_contrast(small[j], cfg), cfg)
+        crown = small_crowns[j]
+        piece = labels * (int(crown.max()) + 2) + crown + 1  # one id per (region, tree)
+        return instance_boxes(np.where((labels > 0) & (crown >= 0), piece, -1))
 
     rows = [
         ("each tree's visible crown pixels, one box per tree", [instance_boxes(c) for c in crowns]),
         ("a perfect foliage mask, one box per connected region", at_work_size(perfect_mask)),
         ("the same mask through the close-up route's morphology", at_work_size(old_route)),
         ("the landscape route's regions with every pixel outside a crown removed", at_work_size(contrast_in_crowns)),
+        ("those regions cut by tree (a perfect split, no false pixels)", at_work_size(regions_by_tree)),
         ("the vegetation detector", open_detector("vegetation", cfg=DetectConfig(conf_threshold=0.001)).detect(frames)),
     ]
     print(f"campaign U: {len(frames)} frames, {sum(len(t) for t in truths)} crowns")

@@ -64,9 +64,9 @@ def test_sky_alone_has_no_crowns():
     assert len(VegetationDetector().detect([img])[0]) == 0
 
 
-def _landscape(rng, crowns):
-    """Sky, a pale haze band, dark wavy hills and a yellow field in bands, and pale mint crowns
-    standing across them (the look of the simulator's phase2 scenes)."""
+def _landscape(rng, crowns, *, field=(70, 170, 190)):
+    """Sky, a pale haze band, dark wavy hills and a field (yellow by default) in bands, and
+    pale mint crowns standing across them (the look of the simulator's phase2 scenes)."""
     h, w = 180, 320
     yy, xx = np.mgrid[:h, :w]
     img = np.zeros((h, w, 3), np.float32)
@@ -74,7 +74,7 @@ def _landscape(rng, crowns):
     crest = 104 + 3 * np.sin(xx / 23.0)
     img[(yy >= 96) & (yy < crest)] = (215, 220, 222)  # haze
     img[(yy >= crest) & (yy < 116)] = (95, 105, 70)  # hills
-    img[yy >= 116] = (70, 170, 190)  # field
+    img[yy >= 116] = field
     for cx, cy, rx, ry in crowns:
         crown = ((xx - cx) / rx) ** 2 + ((yy - cy) / ry) ** 2 < 1
         leaves = rng.normal(0, 12, (h, w, 1))
@@ -98,7 +98,8 @@ def test_row_contrast_is_low_on_the_bands_and_high_on_a_crown():
     crowns = [(160, 100, 18, 26)]
     img = _landscape(rng, crowns)
     v = DetectConfig().vegetation
-    contrast, greener = row_contrast(img, v)
+    rc = row_contrast(img, v)
+    contrast, greener = rc.contrast, rc.greener
     yy, xx = np.mgrid[:img.shape[0], :img.shape[1]]
     cx, cy, rx, ry = crowns[0]
     inside = ((xx - cx) / (rx - 3)) ** 2 + ((yy - cy) / (ry - 3)) ** 2 < 1
@@ -108,3 +109,39 @@ def test_row_contrast_is_low_on_the_bands_and_high_on_a_crown():
     assert np.percentile(contrast[outside], 99) < v.contrast_min
     assert np.median(contrast[inside]) > 2 * v.contrast_min
     assert (greener[inside] > 0).mean() > 0.95
+
+
+def test_a_crown_in_front_of_greener_grass_grows_into_its_lower_half():
+    rng = np.random.default_rng(7)
+    crowns = [(160, 112, 20, 30)]  # rows 82-142: more than half of it in front of the grass
+    img = _landscape(rng, crowns, field=(50, 150, 60))  # grass greener than the pale crown
+    truth = np.array([[140, 82, 180, 142]], float)
+    v = DetectConfig().vegetation
+
+    def top_box(cfg):
+        det = VegetationDetector(DetectConfig(vegetation=cfg)).detect([img])[0]
+        return det.xyxy[np.argsort(-det.confidence)[:1]]
+
+    grown = top_box(v)
+    assert abs(grown[0, 3] - 142) <= 4 and iou_matrix(truth, grown).max() > 0.65
+    # the lower half is not greener than the grass: without growing, the box ends at the grass
+    assert top_box(v.model_copy(update={"grow_colour_dist": 0.0}))[0, 3] < 125
+
+
+def test_overlapping_crowns_of_two_colours_are_offered_apart():
+    rng = np.random.default_rng(8)
+    img = _landscape(rng, [(140, 92, 18, 28)])
+    yy, xx = np.mgrid[:img.shape[0], :img.shape[1]]
+    front = ((xx - 172) / 24) ** 2 + ((yy - 98) / 26) ** 2 < 1  # a darker crown in front of the pale one
+    img[front] = (np.array([70.0, 140.0, 80.0]) + rng.normal(0, 8, (front.sum(), 1))).clip(0, 255)
+    ys, xs = np.nonzero((((xx - 140) / 18) ** 2 + ((yy - 92) / 28) ** 2 < 1) & ~front)
+    truth = np.array([[xs.min(), ys.min(), xs.max() + 1, ys.max() + 1], [148, 72, 196, 124]], float)
+
+    def matched(cfg):
+        det = VegetationDetector(DetectConfig(vegetation=cfg, conf_threshold=0.05)).detect([img])[0]
+        return iou_matrix(truth, det.xyxy).max(axis=1)
+
+    v = DetectConfig().vegetation
+    assert (matched(v) > 0.8).all()
+    # one region holds both: without its colour parts neither crown is boxed alone
+    assert (matched(v.model_copy(update={"colour_split_weight": 0.0})) < 0.5).all()

@@ -161,3 +161,14 @@ def test_real_files_round_trip(tmp_path):
         assert first.split(",")[0].endswith("Z")
         done.append(path.name)
     assert len(done) == len(REAL) - len(DAILY) == 13
+
+
+def test_geojson_numbers_beyond_int64_and_float_are_read_or_missing():
+    # JSON integers have no bound; hypothesis found -2**63 - 1 raising TypeError in np.isfinite
+    speeds = [-2**63 - 1, 2**64, 10**400, 12]
+    doc = {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "geometry": None, "properties": {"UTC_DATE": f"2024-01-01T0{h}:00:00Z", "WIND_SPEED": v}}
+        for h, v in enumerate(speeds)]}
+    wind = parse_geojson(doc, source="big").wind_kmh
+    # negative: missing; 2**64 km/h is a float (the series keeps it); beyond any float: missing
+    assert np.isnan(wind[0]) and wind[1] == float(2**64) and np.isnan(wind[2]) and wind[3] == 12

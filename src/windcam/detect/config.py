@@ -49,7 +49,7 @@ class VegetationConfig(StageConfig):
     contrast_steps: tuple[float, ...] = Field((10.0, 15.0), description="Landscape frames: further contrast "
                                               "thresholds (ΔE) whose crowns are offered too, at step_weight × "
                                               "their confidence (touching crowns part at a higher threshold).")
-    step_weight: float = Field(0.3, ge=0, le=1, description="Confidence factor of the contrast_steps crowns.")
+    step_weight: float = Field(0.5, ge=0, le=1, description="Confidence factor of the contrast_steps crowns.")
     contrast_full: float = Field(15.0, gt=0, description="Landscape frames: a crown's mean contrast (ΔE) at "
                                                          "which its confidence is no longer lowered.")
     green_full: float = Field(10.0, gt=0, description="Landscape frames: how much greener than its background "
@@ -58,6 +58,25 @@ class VegetationConfig(StageConfig):
                                                                          "of the frame width.")
     landscape_min_area_frac: float = Field(0.001, ge=0, le=0.5, description="Landscape frames: smallest crown, "
                                                                             "share of the frame area.")
+    grow_colour_dist: float = Field(16.0, ge=0, description="Landscape frames: each crown grows into touching "
+                                                            "pixels within this ΔE of its own mean colour and "
+                                                            "nearer to it than to their row's background (a "
+                                                            "crown's lower half in front of greener grass or "
+                                                            "hills); 0: no growth.")
+    grow_below: float = Field(1.0, ge=0, le=5, description="Landscape frames: how far below itself a crown may "
+                                                           "grow, in its own heights (0.5 of its width to each "
+                                                           "side, 0.2 of its height above).")
+    colour_split_weight: float = Field(0.3, ge=0, le=1, description="Landscape frames: confidence factor of "
+                                                                    "each crown's two colour parts, offered too "
+                                                                    "(overlapping crowns seldom share a colour); "
+                                                                    "0: not offered.")
+    edge_weight: float = Field(0.5, ge=0, le=1, description="Landscape frames: confidence factor of a crown whose "
+                                                            "box touches the frame's edge (sky gradients along "
+                                                            "the top, ground texture along the bottom).")
+    full_area_frac: float = Field(0.01, gt=0, le=1, description="Landscape frames: crowns smaller than this share "
+                                                                "of the frame have their confidence lowered by "
+                                                                "sqrt(area / full_area_frac) (specks of ground "
+                                                                "texture and haze).")
 
 
 class DetectConfig(StageConfig):

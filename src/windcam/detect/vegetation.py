@@ -11,10 +11,17 @@ routes:
    that stood out; a pixel's *contrast* is its distance to the nearest background of its
    row or of the rows ``row_span_px`` around it (a hill's crest rises and falls);
 2. crown pixels contrast by ``contrast_min`` and are greener (lower a*) than that
-   background; closing, connected components, one box each (:func:`landscape_crowns`);
-3. confidence from the box's fill and shape, its mean contrast and greenness; crowns found
-   at the higher ``contrast_steps`` are offered too, at ``step_weight`` of theirs (touching
-   crowns part where the contrast between them dips).
+   background; closing, connected components (:func:`landscape_regions`);
+3. each region grows into the pixels around it that are nearer its own mean colour than
+   their background (:func:`grow`: a pale crown's lower half in front of greener grass is
+   not greener than its background, but it is the colour of the crown above it); one box
+   per region;
+4. confidence from the box's fill and shape, its mean contrast and greenness, lowered for
+   small regions and for boxes on the frame's edge (:func:`score_regions`);
+5. two more sets of crowns are offered at a fraction of their confidence: each region's
+   two colour parts (:func:`colour_parts`: overlapping crowns seldom share a colour), at
+   ``colour_split_weight``, and the regions found at the higher ``contrast_steps``, at
+   ``step_weight`` (touching crowns part where the contrast between them dips).
 
 *Close-up* (no level horizon: a crown filling the frame, sky behind it):
 
@@ -28,14 +35,18 @@ routes:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import cv2
 import numpy as np
+from scipy import ndimage
 
 from windcam.detect.boxes import nms
 from windcam.detect.config import DetectConfig, VegetationConfig
 from windcam.detect.detections import Detections
 
-__all__ = ["VegetationDetector", "crowns", "foliage_mask", "landscape_crowns", "regions", "row_contrast"]
+__all__ = ["RowContrast", "VegetationDetector", "colour_parts", "crowns", "foliage_mask", "grow", "landscape_crowns",
+           "landscape_regions", "regions", "row_contrast", "score_regions"]
 
 
 def _odd(n: float) -> int:
@@ -243,7 +254,28 @@ def _nearest_background(lab: np.ndarray, background: np.ndarray, span: int) -> t
     return np.sqrt(best), row
 
 
-def row_contrast(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, np.ndarray]:
+@dataclass(frozen=True)
+class RowContrast:
+    """How a landscape frame's pixels stand out from the background of their rows
+    (:func:`row_contrast`), all at the working size.
+
+    Attributes
+    ----------
+    lab : ndarray, shape (H, W, 3), float32
+        The frame in CIELAB (L on 0–100, a* and b* centred on 0), after a 1 px blur.
+    contrast : ndarray, shape (H, W), float32
+        ΔE to the nearest background of the pixel's row or of the ``row_span_px`` rows
+        around it.
+    greener : ndarray, shape (H, W), float32
+        How much lower the pixel's a* is than that background's (positive: greener).
+    """
+
+    lab: np.ndarray
+    contrast: np.ndarray
+    greener: np.ndarray
+
+
+def row_contrast(frame: np.ndarray, cfg: VegetationConfig) -> RowContrast:
     """How a landscape frame's pixels stand out from the background of their rows.
 
     Parameters
@@ -254,41 +286,174 @@ def row_contrast(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, 
 
     Returns
     -------
-    contrast : ndarray, shape (H, W), float32
-        CIELAB distance (ΔE, L on 0–100) to the nearest background of the pixel's row or of
-        the ``row_span_px`` rows around it.
-    greener : ndarray, shape (H, W), float32
-        How much lower the pixel's a* is than that background's (positive: greener).
+    RowContrast
     """
     lab = _lab(frame, 1.0)
     first, _ = _nearest_background(lab, _row_medians(lab, None), cfg.row_span_px)
     background = _row_medians(lab, first > max(cfg.contrast_min, _STANDS_OUT))  # again, without what stood out
     contrast, row = _nearest_background(lab, background, cfg.row_span_px)
-    return contrast, background[row, 1] - lab[..., 1]
+    return RowContrast(lab, contrast, background[row, 1] - lab[..., 1])
 
 
-def landscape_crowns(contrast: np.ndarray, greener: np.ndarray, cfg: VegetationConfig, *,
+#: The greenness factor of the confidence never falls below this (a crown grown into its
+#: lower half can be less green on average than its background)
+_GREEN_FLOOR = 0.05
+#: The landscape confidence is the product of its factors to this power: the seed's
+#: threshold of 0.35 then sits where the route's F1 peaks on the development campaign
+#: (a product of 0.1); the ranking, and so mAP, does not change
+_CONF_POWER = 0.45
+
+
+def landscape_crowns(rc: RowContrast, cfg: VegetationConfig, *,
                      contrast_min: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Crown boxes (n, 4) xyxy and confidences (n,) from :func:`row_contrast`'s maps.
+    """Crown boxes (n, 4) xyxy and confidences (n,) from :func:`row_contrast`'s maps: the
+    regions of :func:`landscape_regions`, scored by :func:`score_regions`."""
+    return score_regions(*landscape_regions(rc, cfg, contrast_min=contrast_min), rc, cfg)
 
-    A crown is a connected region (after closing) of pixels at least ``contrast_min``
-    (default ``cfg.contrast_min``) from their background and greener than it, of at least
-    ``landscape_min_area_frac`` of the frame. Its confidence is its fill and shape
-    (as :func:`crowns`' boxes), times ``(mean contrast / contrast_full)³`` and
-    ``mean greenness / green_full``, each capped at 1.
+
+def landscape_regions(rc: RowContrast, cfg: VegetationConfig, *,
+                      contrast_min: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Crown regions of a landscape frame: ``(labels, seeds)``, (H, W) int32 each, labelled
+    ``1 … n`` (0: background).
+
+    A crown's *seed* is a connected region (after closing) of pixels at least
+    ``contrast_min`` (default ``cfg.contrast_min``) from their background and greener than
+    it, of at least ``landscape_min_area_frac`` of the frame; its region is the seed grown
+    by :func:`grow` (the seed itself when ``grow_colour_dist`` is 0).
     """
-    w = contrast.shape[1]
-    mask = ((contrast > (cfg.contrast_min if contrast_min is None else contrast_min)) & (greener > 0))
+    w = rc.contrast.shape[1]
+    mask = (rc.contrast > (cfg.contrast_min if contrast_min is None else contrast_min)) & (rc.greener > 0)
     k = _odd(w * cfg.landscape_close_frac)
     m = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
-    labels, big, xyxy, fill = regions(m, cfg.landscape_min_area_frac)
+    seeds, big, xyxy, _ = regions(m, cfg.landscape_min_area_frac)
+    lut = np.zeros(int(seeds.max()) + 1, np.int32)
+    lut[big] = np.arange(1, len(big) + 1)
+    seeds = lut[seeds]
+    return (grow(seeds, xyxy, rc, cfg) if cfg.grow_colour_dist > 0 else seeds), seeds
+
+
+def score_regions(labels: np.ndarray, seeds: np.ndarray, rc: RowContrast,
+                  cfg: VegetationConfig) -> tuple[np.ndarray, np.ndarray]:
+    """One box (n, 4) xyxy and confidence (n,) per labelled region of ``labels`` (H, W).
+
+    The confidence is the region's fill and shape (as :func:`crowns`' boxes), times
+    ``(mean contrast / contrast_full)³`` and ``mean greenness / green_full`` (each capped at
+    1) over its ``seeds`` pixels (those that made it a crown, not those it grew by),
+    ``sqrt(area / full_area_frac)`` below that area and ``edge_weight`` on the frame's
+    edge, all to the power 0.45 (a product of 0.1 reads 0.35, the seed's threshold).
+    """
+    h, w = labels.shape
     n = int(labels.max()) + 1
-    area = np.bincount(labels.ravel(), minlength=n)[big]
-    mean_c, mean_g = (np.bincount(labels.ravel(), weights=v.ravel(), minlength=n)[big] / area
-                      for v in (contrast, greener))
-    conf = _confidence(xyxy, fill, w) * np.clip(mean_c / cfg.contrast_full, 0, 1) ** 3 \
-        * np.clip(mean_g / cfg.green_full, 0, 1)
+    slices = ndimage.find_objects(labels)
+    ids = np.array([i for i, sl in enumerate(slices, start=1) if sl is not None], np.intp)  # a grown region may be gone
+    xyxy = np.array([[sx.start, sy.start, sx.stop, sy.stop] for sy, sx in (slices[i - 1] for i in ids)],
+                    np.float32).reshape(-1, 4)
+    area = np.bincount(labels.ravel(), minlength=n)[ids]
+    seeded = np.where(seeds > 0, labels, 0).ravel()
+    seed_area = np.maximum(np.bincount(seeded, minlength=n)[ids], 1)
+    mean_c, mean_g = (np.bincount(seeded, weights=v.ravel(), minlength=n)[ids] / seed_area
+                      for v in (rc.contrast, rc.greener))
+    fill = area / np.maximum((xyxy[:, 2] - xyxy[:, 0]) * (xyxy[:, 3] - xyxy[:, 1]), 1)
+    on_edge = (xyxy[:, 0] <= 0) | (xyxy[:, 1] <= 0) | (xyxy[:, 2] >= w) | (xyxy[:, 3] >= h)
+    conf = (_confidence(xyxy, fill.astype(np.float32), w)
+            * np.clip(mean_c / cfg.contrast_full, 0, 1) ** 3
+            * np.clip(mean_g / cfg.green_full, _GREEN_FLOOR, 1)
+            * np.sqrt(np.clip(area / (h * w * cfg.full_area_frac), 0, 1))
+            * np.where(on_edge, cfg.edge_weight, 1.0)) ** _CONF_POWER
     return xyxy, conf.astype(np.float32)
+
+
+#: colour_parts: a region's pixels are clustered on CIELAB and on position scaled so that
+#: the region's longer side spans this many ΔE
+_PART_SPAN = 40.0
+#: … and a part is kept when it holds at least this share of the region
+_PART_MIN_SHARE = 0.2
+#: regions of fewer pixels are not split
+_PART_MIN_PX = 60
+#: k-means stops after this many rounds or when no centre moves by more than 0.5 ΔE
+_KMEANS_STOP = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 10, 0.5)
+
+
+def colour_parts(labels: np.ndarray, rc: RowContrast) -> np.ndarray:
+    """Each region's two colour parts, as a label image (H, W) int32 (0: none).
+
+    Crowns that overlap in the image join into one region however perfect the mask; but
+    two trees seldom share a colour (distance haze, species, light). Each region's pixels
+    are split in two by k-means on colour and position (the region's longer side scaled to
+    40 ΔE), starting from its lighter and its darker half; each part's largest connected
+    piece, where the part holds at least a fifth of the region, becomes a region of its own.
+    """
+    out = np.zeros(labels.shape, np.int32)
+    n = 0
+    for i, sl in enumerate(ndimage.find_objects(labels), start=1):
+        if sl is None:
+            continue
+        own = labels[sl] == i
+        ys, xs = np.nonzero(own)
+        if len(ys) < _PART_MIN_PX:
+            continue
+        scale = _PART_SPAN / max(own.shape)
+        points = np.column_stack([rc.lab[sl][own], xs * scale, ys * scale]).astype(np.float32)
+        first = (points[:, 0] > np.median(points[:, 0])).astype(np.int32)  # lighter and darker half
+        _, part, _ = cv2.kmeans(points, 2, first[:, None], _KMEANS_STOP, 1, cv2.KMEANS_USE_INITIAL_LABELS)
+        part = part.ravel()
+        for j in range(2):
+            chosen = part == j
+            if chosen.mean() < _PART_MIN_SHARE:
+                continue
+            piece = np.zeros(own.shape, np.uint8)
+            piece[ys[chosen], xs[chosen]] = 1
+            piece = cv2.morphologyEx(piece, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))  # rims of the other part
+            count, pieces, stats, _ = cv2.connectedComponentsWithStats(piece, connectivity=8)
+            if count < 2:
+                continue
+            largest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+            n += 1
+            out[sl][pieces == largest] = n
+    return out
+
+
+def grow(labels: np.ndarray, xyxy: np.ndarray, rc: RowContrast, cfg: VegetationConfig) -> np.ndarray:
+    """Each region grown by the pixels around it that look like it rather than like their
+    background.
+
+    A pixel joins region ``i`` when it is within ``grow_colour_dist`` (ΔE) of the
+    region's mean colour, nearer to that than to its row's background (``rc.contrast``),
+    connected to the region through such pixels, and inside the region's box widened by
+    half its width to each side, a fifth of its height above and ``grow_below`` heights
+    below. Regions take pixels in order; a pixel belongs to the first that reaches it.
+
+    Parameters
+    ----------
+    labels : ndarray, shape (H, W), int
+        The regions labelled ``1 … n``, 0 elsewhere.
+    xyxy : ndarray, shape (n, 4)
+        Their boxes (px).
+    rc : RowContrast
+    cfg : VegetationConfig
+
+    Returns
+    -------
+    ndarray, shape (H, W), int32
+        The grown regions, labelled as ``labels``.
+    """
+    h, w = labels.shape
+    out = np.zeros((h, w), np.int32)
+    for n, (x1, y1, x2, y2) in enumerate(xyxy, start=1):
+        bw, bh = x2 - x1, y2 - y1
+        win = (slice(int(max(0, y1 - 0.2 * bh)), int(min(h, y2 + cfg.grow_below * bh))),
+               slice(int(max(0, x1 - 0.5 * bw)), int(min(w, x2 + 0.5 * bw))))
+        own = labels[win] == n
+        lab = rc.lab[win]
+        d2 = ((lab - lab[own].mean(axis=0)) ** 2).sum(axis=-1)
+        alike = own | ((d2 < cfg.grow_colour_dist ** 2) & (d2 < rc.contrast[win] ** 2))
+        count, parts = cv2.connectedComponents(alike.astype(np.uint8), connectivity=8)
+        reached = np.zeros(count, bool)
+        reached[parts[own]] = True
+        mine = reached[parts]
+        claimed = out[win]
+        claimed[mine & (claimed == 0)] = n
+    return out
 
 
 def regions(mask: np.ndarray, min_area_frac: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -348,8 +513,12 @@ class VegetationDetector:
 
     def _landscape(self, small: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         v = self.cfg.vegetation
-        contrast, greener = row_contrast(small, v)
-        found = [landscape_crowns(contrast, greener, v)]
+        rc = row_contrast(small, v)
+        labels, seeds = landscape_regions(rc, v)
+        found = [score_regions(labels, seeds, rc, v)]
+        if v.colour_split_weight > 0:
+            b, c = score_regions(colour_parts(labels, rc), seeds, rc, v)
+            found.append((b, c * v.colour_split_weight))
         found += [(b, c * v.step_weight) for b, c in
-                  (landscape_crowns(contrast, greener, v, contrast_min=t) for t in v.contrast_steps)]
+                  (landscape_crowns(rc, v, contrast_min=t) for t in v.contrast_steps)]
         return np.concatenate([b for b, _ in found]), np.concatenate([c for _, c in found])

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import logging
+import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from typing import Any
@@ -37,10 +38,15 @@ SWOB_GUST_KEY = "max_wnd_gst_spd_10m_pst10mts"
 
 
 def _num(value: Any) -> float:
+    """A JSON number or numeric text as float; NaN for missing, flagged or out-of-range values."""
     if value is None or isinstance(value, bool):
         return np.nan
-    if isinstance(value, (int, float)):
-        return float(value) if np.isfinite(value) else np.nan
+    if isinstance(value, (int, float)):  # JSON integers are unbounded: beyond int64, np.isfinite refuses them
+        try:
+            out = float(value)
+        except OverflowError:  # beyond any float
+            return np.nan
+        return out if math.isfinite(out) else np.nan
     text = str(value).strip()
     if text in ("", "MSNG") or text in MISSING_FLAGS:
         return np.nan
