@@ -31,11 +31,12 @@ def assemble(pts, spec=None):
 
 
 def brute(pts, start, spec):
-    """Index of the frame nearest each sampling instant: start + k * clip_s / n (ties: earlier)."""
+    """Index of the frame nearest each sampling instant: start + k * clip_s / n (ties, within
+    a nanosecond: earlier)."""
     out = []
     for k in range(spec.n_frames):
         d = np.abs(pts - (start + k * spec.clip_s / spec.n_frames))
-        out.append(int(np.flatnonzero(d == d.min())[0]))
+        out.append(int(np.flatnonzero(d <= d.min() + 1e-9)[0]))
     return out
 
 
@@ -64,6 +65,18 @@ def test_nearest_frames_vfr(gaps, windows):
     for c in clips:
         assert c.frame_index.tolist() == brute(pts, c.start_s, spec)
     assert len(calls) == len(set(calls))
+
+
+def test_ties_go_to_the_earlier_frame_despite_rounding():
+    # 10 fps, 20 instants per 1 s clip: every other instant falls midway between two frames,
+    # and the summed timestamps (0.1 + 0.1 + …) put it a rounding error to either side
+    pts = np.cumsum([0.0] + [0.1] * 60)
+    spec = ClipSpec(clip_s=1.0, stride_s=0.5)
+    clips, *_ = assemble(pts, spec)
+    assert len(clips) == 11
+    for c in clips:
+        assert c.frame_index.tolist() == brute(pts, c.start_s, spec)
+        assert c.frame_index[1::2].tolist() == c.frame_index[0::2].tolist()  # a midpoint takes the frame before
 
 
 def test_push_registers_the_frame_without_iteration():

@@ -17,6 +17,10 @@ from windcam.clips.spec import ClipSpec
 __all__ = ["ClipAssembler", "ClipWindow"]
 
 _EPS = 1e-12
+#: Two frames this close (s) to being equally near an instant are a tie, which the earlier
+#: takes: timestamps summed in floating point (10 fps: 0.1 + 0.1 + …) put exact midpoints
+#: a rounding error to either side
+_TIE_S = 1e-9
 #: Frame intervals kept for the duration estimate (a bounded, recent window).
 _INTERVALS_KEPT = 512
 
@@ -121,7 +125,7 @@ class ClipAssembler:
         j = clip.next_slot
         while j < inst.size and inst[j] <= pts_s + _EPS:
             t = float(inst[j])
-            if self.prev is not None and (t - self.prev[1]) <= (pts_s - t):
+            if self.prev is not None and (t - self.prev[1]) <= (pts_s - t) + _TIE_S:
                 self._assign(clip, j, self.prev)  # the previous frame is nearer (ties: earlier)
             else:
                 self._assign(clip, j, current)
