@@ -126,6 +126,7 @@ def main() -> None:
     small_size = (WORK_WIDTH, round(frames[0].shape[0] * scale))
     small = [cv2.resize(f, small_size, interpolation=cv2.INTER_AREA) for f in frames]
     small_crowns = [cv2.resize(c, small_size, interpolation=cv2.INTER_NEAREST) for c in crowns]
+    contrasts = [veg.row_contrast(f, cfg) for f in small]  # shared by the two landscape rows
 
     def at_work_size(boxes: Callable[[int], Detections]) -> list[Detections]:
         return [Detections(d.xyxy / scale, d.confidence) for d in map(boxes, range(len(small)))]
@@ -138,12 +139,11 @@ def main() -> None:
         return region_boxes(small_crowns[j] >= 0)
 
     def contrast_in_crowns(j: int) -> Detections:
-        rc = veg.row_contrast(small[j], cfg)
-        rc = dataclasses.replace(rc, contrast=np.where(small_crowns[j] >= 0, rc.contrast, 0))
+        rc = dataclasses.replace(contrasts[j], contrast=np.where(small_crowns[j] >= 0, contrasts[j].contrast, 0))
         return Detections(*veg.landscape_crowns(rc, cfg))
 
     def regions_by_tree(j: int) -> Detections:
-        labels, _ = veg.landscape_regions(veg.row_contrast(small[j], cfg), cfg)
+        labels, _ = veg.landscape_regions(contrasts[j], cfg)
         crown = small_crowns[j]
         piece = labels * (int(crown.max()) + 2) + crown + 1  # one id per (region, tree)
         return instance_boxes(np.where((labels > 0) & (crown >= 0), piece, -1))
