@@ -42,6 +42,20 @@ def test_round_trip_gives_the_same_model(checkpoint):
         assert torch.equal(ck.build_model()(x), model(x))
 
 
+def test_a_header_length_that_starts_like_a_pickle_still_loads(tmp_path):
+    """A header of 0x..80 bytes makes the file's first byte 0x80, a pickle's first byte;
+    such a checkpoint (one in 32 of the lengths safetensors writes) is still read."""
+    model = create_model("phase1-cnn", task="regression").eval()
+    tensors = {f"model.{k}": v for k, v in model.state_dict().items()}
+    path = tmp_path / "m.safetensors"
+    for pad in range(256):
+        save_checkpoint(path, _header(model) | {"note": "x" * pad}, tensors)
+        if path.read_bytes()[:1] == b"\x80":
+            break
+    assert path.read_bytes()[:1] == b"\x80"
+    assert load_checkpoint(path).header["note"] == "x" * pad
+
+
 class _Hostile:
     def __init__(self, marker):
         self.marker = marker

@@ -101,10 +101,9 @@ def _sniff(path: Path) -> None:
             size = path.stat().st_size
     except OSError as exc:
         raise CheckpointError(f"cannot read checkpoint {path}: {exc.strerror}") from None
-    kind = ("a pickle" if head[:1] == b"\x80" else "a zip archive (torch.save)" if head[:2] == b"PK"
-            else None)
-    if len(head) < 9 or kind is not None or head[8:9] != b"{":
-        what = kind or "not a safetensors file"
+    if len(head) < 9 or head[8:9] != b"{":  # a safetensors file: 8-byte header length, then its JSON
+        what = ("a pickle" if head[:1] == b"\x80" else "a zip archive (torch.save)" if head[:2] == b"PK"
+                else "not a safetensors file")
         raise CheckpointError(f"{path} is {what}: windcam loads only its own safetensors checkpoints "
                               "(pickle files are refused without being read)")
     (n,) = struct.unpack("<Q", head[:8])
