@@ -54,3 +54,21 @@ def test_build_with_flow_true_stores_the_channel_and_the_same_clips(sim_run, bui
     ours, theirs = data_file_digests(out), data_file_digests(plain)
     clips = [k for k in theirs if k.endswith(".npy")]
     assert clips and all(ours[k] == theirs[k] for k in clips)
+
+
+def test_dataset_flow_resumes_an_older_flow_json_and_redoes_new_params(tiny_dataset, tmp_path):
+    root = shutil.copytree(tiny_dataset, tmp_path / "ds")
+    assert main(["dataset", "flow", str(root)]) == 0
+    info_path = root / "flow" / "flow.json"
+    info = json.loads(info_path.read_text())
+    del info["params"]["max_step_px"]  # as written before the field existed
+    info_path.write_text(json.dumps(info))
+    name = next(p for p in sorted((root / "flow").rglob("clip_*.npy")) if p.parent.name == "train")
+    sentinel = np.full(np.load(name).shape, 0.5, np.float16)
+    np.save(name, sentinel)
+    assert main(["dataset", "flow", str(root)]) == 0  # same parameters: the stored maps are kept
+    np.testing.assert_array_equal(np.load(name), sentinel)
+    assert main(["dataset", "flow", str(root), "--max-step-px", "0.5"]) == 0  # new ones: every map redone
+    clip = np.load(root / "train" / name.name)
+    assert np.abs(np.load(name).astype(np.float32) - flow_magnitude(clip, FlowParams(max_step_px=0.5))).max() < 1e-3
+    assert json.loads(info_path.read_text())["params"]["max_step_px"] == 0.5

@@ -19,11 +19,16 @@ def texture(seed: int, size: int = 300) -> np.ndarray:
 
 def translating_clip(step_px: tuple[float, float], *, n: int = 20, seed: int = 0, size: int = 224) -> np.ndarray:
     """A textured image shifted by ``step_px`` (dx, dy) per frame (sub-pixel, cubic), cropped."""
+    return shifted_clip(np.outer(np.arange(n), step_px), seed=seed, size=size)
+
+
+def shifted_clip(offsets_px: np.ndarray, *, seed: int = 0, size: int = 224) -> np.ndarray:
+    """A textured image shifted to ``offsets_px`` ((n, 2) dx, dy) in turn, cropped."""
     base = texture(seed)
     m = (base.shape[0] - size) // 2
     frames = []
-    for k in range(n):
-        shift = np.float32([[1, 0, k * step_px[0]], [0, 1, k * step_px[1]]])
+    for dx, dy in offsets_px:
+        shift = np.float32([[1, 0, dx], [0, 1, dy]])
         moved = cv2.warpAffine(base, shift, base.shape[::-1], flags=cv2.INTER_CUBIC)
         frames.append(np.clip(moved[m:m + size, m:m + size], 0, 255).astype(np.uint8))
     return np.stack(frames)
@@ -61,6 +66,22 @@ def test_fixed_norm_saturates_at_the_cap():
     assert float(m.max()) == 1.0 and np.median(m) == 1.0
 
 
+def test_max_step_leaves_out_the_pairs_that_sweep_past():
+    # steps of 1 px and 4 px in turn: without a limit the mean is ~2.5 px, with 2 px only the 1 px pairs count
+    steps = np.tile([[1.0, 0.0], [4.0, 0.0]], (10, 1))[:19]
+    clip = shifted_clip(np.vstack([[0.0, 0.0], np.cumsum(steps, axis=0)]), seed=5)
+    every = flow_magnitude(clip, FlowParams(cap_px=10.0))[24:-24, 24:-24] * 10.0
+    slow = flow_magnitude(clip, FlowParams(cap_px=10.0, max_step_px=2.0))[24:-24, 24:-24] * 10.0
+    assert np.median(every) == pytest.approx((10 * 1.0 + 9 * 4.0) / 19, rel=0.10)
+    assert np.median(slow) == pytest.approx(1.0, rel=0.10)
+    # a window swept past in every pair reads 0; one moving slower than the limit reads as without it
+    fast = translating_clip((5.0, 0.0), seed=6)
+    assert float(np.median(flow_magnitude(fast, FlowParams(max_step_px=2.0))[24:-24, 24:-24])) == 0.0
+    calm = translating_clip((0.8, 0.3), seed=7)
+    np.testing.assert_allclose(flow_magnitude(calm, FlowParams(max_step_px=2.0))[24:-24, 24:-24],
+                               flow_magnitude(calm)[24:-24, 24:-24], atol=0.02)
+
+
 def test_threads_do_not_change_the_result():
     clip = translating_clip((0.7, 0.2))
     np.testing.assert_array_equal(flow_magnitude(clip, FlowParams(threads=1)),
@@ -76,4 +97,4 @@ def test_bad_input_and_params():
         validate_config(FlowParams, {"win_size": 15})
     assert FlowParams().model_dump() | {} == {"pyr_scale": 0.5, "levels": 3, "winsize": 15, "iterations": 3,
                                               "poly_n": 5, "poly_sigma": 1.2, "norm": "fixed", "cap_px": 4.0,
-                                              "threads": 2}
+                                              "max_step_px": None, "threads": 2}

@@ -41,6 +41,13 @@ def read_flow_info(root: str | Path) -> dict[str, object] | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
+def _params_of(stored: dict) -> FlowParams | None:
+    try:
+        return FlowParams(**stored)
+    except ValueError:  # pydantic's ValidationError: parameters of another version
+        return None
+
+
 def add_flow(root: str | Path, params: FlowParams | None = None, *, progress: Progress | None = None) -> dict:
     """Compute and store the flow channel of every clip of a built dataset.
 
@@ -54,7 +61,8 @@ def add_flow(root: str | Path, params: FlowParams | None = None, *, progress: Pr
         raise DatasetError(f"{root} is not a finished dataset (no clips_metadata.csv)")
     meta = pd.read_csv(meta_path)
     info = read_flow_info(root)
-    same = info is not None and info.get("params") == p.model_dump(mode="json")
+    # parameters compared as models: a flow.json written before a FlowParams field existed holds its default
+    same = info is not None and isinstance(info.get("params"), dict) and _params_of(info["params"]) == p
     total, sq, npix = 0.0, 0.0, 0
     for i, row in enumerate(meta.itertuples()):
         out = flow_path(root, row.split, row.filename)

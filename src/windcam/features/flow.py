@@ -10,6 +10,11 @@ frames, magnitude √(u² + v²) per pixel, mean over the T − 1 pairs, normali
 - ``norm="minmax"``: per clip, (m − min) / (max − min): the seed's literal wording, kept
   for the ablation; it throws the overall amount of motion away.
 
+With :attr:`FlowParams.max_step_px` set, a pixel's mean leaves out the pairs in which it
+moves farther than that: content sweeping through the window faster than a crown sways
+(a moving camera's background and the trees nearer or farther than the crown, seen through
+a window that follows the crown); a pixel that moves farther in every pair reads 0.
+
 Training, estimation and the classical baseline all call :func:`flow_magnitude`.
 """
 
@@ -43,6 +48,10 @@ class FlowParams(StageConfig):
     cap_px: float = Field(4.0, gt=0, le=100,
                           description="Mean magnitude, px per sampled-frame step at the output size, that maps "
                                       "to 1 under norm='fixed'.")
+    max_step_px: float | None = Field(None, gt=0, le=100,
+                                      description="Pairs in which a pixel moves farther than this, px per "
+                                                  "sampled-frame step at the output size, are left out of its "
+                                                  "mean (content sweeping past); None keeps every pair.")
     threads: int = Field(2, ge=1, le=64, description="Frame pairs computed in parallel (OpenCV releases the GIL).")
 
 
@@ -73,9 +82,16 @@ def _mean_magnitude(frames: np.ndarray, p: FlowParams) -> np.ndarray:
     else:
         mags = [pair_flow_magnitude(frames[i], frames[i + 1], p) for i in pairs]
     total = np.zeros(frames.shape[1:], np.float32)
+    if p.max_step_px is None:
+        for m in mags:
+            total += m
+        return total / np.float32(len(mags))
+    count = np.zeros(frames.shape[1:], np.float32)
     for m in mags:
-        total += m
-    return total / np.float32(len(mags))
+        slow = m <= np.float32(p.max_step_px)
+        total += np.where(slow, m, np.float32(0))
+        count += slow
+    return total / np.maximum(count, np.float32(1))
 
 
 def flow_magnitude(frames: np.ndarray, params: FlowParams | None = None) -> np.ndarray:
@@ -91,7 +107,8 @@ def flow_magnitude(frames: np.ndarray, params: FlowParams | None = None) -> np.n
     Returns
     -------
     ndarray, shape (H, W), float32, values in [0, 1]
-        Mean flow magnitude over the T − 1 consecutive pairs, normalised by ``params.norm``.
+        Mean flow magnitude over the T − 1 consecutive pairs (those within
+        ``params.max_step_px`` when set), normalised by ``params.norm``.
     """
     frames = np.asarray(frames)
     if frames.ndim != 3 or frames.shape[0] < 2 or frames.dtype != np.uint8:
