@@ -46,3 +46,23 @@ def test_the_estimate_example_is_what_its_config_renders(tmp_path):
             counts.append(c.streams.video[0].frames)
     assert counts[0] == counts[1] == 900
     assert (shipped / result.videos[0].name).stat().st_size <= 10e6
+
+
+def test_the_model_recipes_validate(tmp_path):
+    """Every config of benchmarks/motion (the recipes of the shipped motion models,
+    docs/models.md) loads into its stage's model, its @PLACEHOLDER@ paths filled in."""
+    import re
+
+    from windcam.train.config import TrainConfig
+
+    kinds = {"sim": SimConfig, "dataset": DatasetConfig, "train": TrainConfig}
+    loaded = {}
+    for path in sorted((EXAMPLES.parent / "benchmarks" / "motion").glob("*.yaml")):
+        filled = tmp_path / path.name
+        filled.write_text(re.sub(r"@[A-Z]+@", str(tmp_path), path.read_text()))
+        loaded[path.stem] = load_config(filled, kinds[path.stem.split("_")[0]])
+    assert {"sim", "sim_vehicle", "dataset", "dataset_moving", "train", "train_moving"} <= set(loaded)
+    assert loaded["dataset"].flow_params.max_step_px is None  # the shipped default model: every pair
+    assert loaded["dataset_moving"].flow_params.max_step_px == 2.0
+    assert loaded["dataset_moving"].clip.out_size == 112
+    assert loaded["train_moving"].early_stop_patience >= loaded["train_moving"].max_epochs

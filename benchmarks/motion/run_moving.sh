@@ -19,4 +19,4 @@ py="${PYTHON:-python}"
 [ -f "$pieces/.done" ] || { "$py" "$here/crown_$cut.py" "$out/simv" "$pieces" && touch "$pieces/.done"; }
 sed -e "s|@SIM@|$out/sim|g" -e "s|@SIMV@|$out/simv|g" -e "s|@CROWNS@|$pieces|g" \
   "$here/dataset_moving.yaml" > "$out/dataset.yaml"
-bash "$here/train_eval.sh" "$out"
+bash "$here/train_eval.sh" "$out" "$here/train_moving.yaml"

@@ -39,3 +39,5 @@ def test_the_shipped_moving_camera_model_reads_the_default_models_segments():
     main, twin = open_motion_model("default", threads=1), open_motion_model("default-moving", threads=1)
     main.check_twin(twin)  # no error: it cuts the same segments
     assert twin.norm.flow_mean is not None and twin.path.name == "motion-cnn-moving.onnx"
+    # its flow channel leaves out what sweeps past the crown; the default model's keeps every pair
+    assert twin.norm.flow_params["max_step_px"] == 2.0 and main.norm.flow_params.get("max_step_px") is None
