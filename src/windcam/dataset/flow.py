@@ -42,6 +42,8 @@ def read_flow_info(root: str | Path) -> dict[str, object] | None:
 
 
 def _params_of(stored: dict) -> FlowParams | None:
+    """The parameters a ``flow.json`` stored, with today's defaults for fields it predates;
+    None where they are not valid parameters now."""
     try:
         return FlowParams(**stored)
     except ValueError:  # pydantic's ValidationError: parameters of another version
