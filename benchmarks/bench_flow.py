@@ -4,7 +4,8 @@ Times :func:`windcam.features.flow_magnitude` with the seed's Farnebäck paramet
 clip of a textured scene moving by ~1 px per sampled frame, against a baseline timed in
 the same run: one bare ``cv2.calcOpticalFlowFarneback`` call on one frame pair (so the
 ratio says how many pair-equivalents a clip costs; the ideal on 2 cores is 19 / 2 = 9.5).
-Target (issue #7): <= 8 ms per clip on 2 threads.
+Target (issue #7): <= 8 ms per clip on 2 threads. The moving-camera twin's variant
+(``max_step_px``: pairs that sweep past left out of each pixel's mean) is timed beside it.
 
     python benchmarks/bench_flow.py [--repeat 20]
 """
@@ -53,6 +54,8 @@ def main() -> None:
         flow_magnitude(clip, params)  # warm-up
         t = best_of(lambda params=params: flow_magnitude(clip, params), repeat=args.repeat)
         rows.append((threads, t))
+    swept = FlowParams(threads=2, max_step_px=2.0)
+    limited = best_of(lambda: flow_magnitude(clip, swept), repeat=args.repeat)
     cv2.setNumThreads(2)
     inner = best_of(lambda: flow_magnitude(clip, FlowParams(threads=1)), repeat=args.repeat)
     print(f"baseline: one Farnebäck pair at {spec.out_size} px, 1 OpenCV thread: {pair * 1e3:.2f} ms")
@@ -60,6 +63,8 @@ def main() -> None:
         print(f"flow_magnitude, {spec.n_frames} frames, threads={threads}: {t * 1e3:7.2f} ms/clip "
               f"= {t / pair:.1f} pair-equivalents")
     print(f"flow_magnitude, threads=1 with OpenCV's own 2 threads: {inner * 1e3:7.2f} ms/clip")
+    print(f"flow_magnitude, threads=2, max_step_px=2: {limited * 1e3:7.2f} ms/clip "
+          f"= {limited / rows[1][1]:.3f}x the same without the limit")
     best = min(t for _, t in rows[1:])
     print(f"2 threads: {best * 1e3:.1f} ms/clip (target <= 8 ms) -> {'PASS' if best <= 0.008 else 'FAIL'}")
 

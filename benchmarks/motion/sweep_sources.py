@@ -14,11 +14,13 @@ camera; what the vehicle adds beyond its lone crown is what sweeps through the w
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import cv2
 import numpy as np
 
 from windcam.clips.spec import ClipSpec
+from windcam.config import load_config
 from windcam.estimate.run import tree_frames
 from windcam.features.flow import flow_magnitude
 from windcam.sim.build import build_scene
@@ -31,11 +33,11 @@ CAP = 4.0  # FlowParams().cap_px: the channel back to px per step
 
 
 def calm_config(speed_mps: float, days: int) -> SimConfig:
-    """sim_vehicle.yaml's look at 1.5-2 km/h, from a vehicle or (0 m/s) a tripod."""
-    return SimConfig(preset="phase2", days=days, minutes=0.15, seed=41, width=640, height=360, fps=30,
-                     vehicle_speed_mps=speed_mps, species=["broadleaf", "conifer", "slender", "spruce", "palm"],
-                     start_date="2021-03-01", end_date="2021-03-31", leaf_density_range=(0.0, 1.0),
-                     day_mean_range_kmh=(1.5, 2.0))
+    """sim_vehicle.yaml at 1.5-2 km/h, from a vehicle or (0 m/s) a tripod."""
+    drive = load_config(Path(__file__).with_name("sim_vehicle.yaml"), SimConfig)
+    return SimConfig(**drive.model_dump() | {"days": days, "minutes": 0.15, "seed": 41, "vehicle_speed_mps": speed_mps,
+                                              "start_date": "2021-03-01", "end_date": "2021-03-31",
+                                              "day_mean_range_kmh": (1.5, 2.0)})
 
 
 def plain(scene: Scene) -> None:
