@@ -283,3 +283,37 @@ def test_cli_build_and_errors(sim_run, tmp_path, capsys):
     assert main(["dataset", "build", str(bad), "--out", str(tmp_path / "never")]) == 2
     assert "did you mean 'stride_s'" in capsys.readouterr().err
     assert not (tmp_path / "never").exists()
+
+
+def test_dask_tasks_share_one_copy_of_the_station_series(tmp_path):
+    """Passed to ``client.map`` as a plain argument, the series was copied into every task
+    and kept by the worker while the build ran: 2026-12-18, 14,266 videos and five years of
+    hourly data took each worker to 9 GB after half of them."""
+    import psutil
+    from dask.distributed import Client, LocalCluster, wait
+
+    from windcam.dataset.build import VideoJob, _submit
+    from windcam.weather import WindSeries
+
+    t = pd.date_range("2000-01-01", periods=20 * 8760, freq="h", tz="UTC", unit="ns")
+    rng = np.random.default_rng(3)
+    data = pd.DataFrame({"wind_kmh": rng.uniform(0, 40, len(t)), "gust_kmh": np.nan, "dir_deg": 0.0,
+                         "flag": ""}, index=pd.Index(t, name="time_utc"))
+    series = WindSeries(data=data)  # ~7 MB pickled
+    work, jobs = tmp_path / "work", []
+    for i in range(60):  # finished videos: each task reads its marker and returns
+        (work / f"v{i}").mkdir(parents=True)
+        (work / f"v{i}" / "result.json").write_text(json.dumps({"key": f"v{i}", "rows": []}))
+        jobs.append(VideoJob(path=f"v{i}.mp4", key=f"v{i}", start_utc_ns=0, day="2000-01-01"))
+
+    def rss_mb():
+        return psutil.Process().memory_info().rss / 2**20
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        before = next(iter(client.run(rss_mb).values()))
+        futures = _submit(client, jobs, DatasetConfig(videos=["*.mp4"], station=["s.csv"]), series, work, False)
+        wait(futures)
+        assert [f.result()["key"] for f in futures] == [j.key for j in jobs]
+        grown = next(iter(client.run(rss_mb).values())) - before
+    assert grown < 120, f"worker grew {grown:.0f} MB for 60 tasks (a copy of the series each: ~400 MB)"

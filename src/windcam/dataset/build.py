@@ -392,12 +392,22 @@ def _run_local(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, wor
     return results
 
 
+def _submit(client: object, jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path,
+            strict: bool) -> list[object]:
+    """One Dask task per video. The config and the station series go to every worker once
+    (scattered): as plain arguments each task would carry its own copy, which the worker
+    keeps while the task's future lives — the size of the series per video (5 years of
+    hourly data: ~2.5 MB; 9 GB per worker after 7,000 videos)."""
+    shared = client.scatter({"cfg": cfg, "series": series}, broadcast=True, hash=False)  # type: ignore[attr-defined]
+    return client.map(process_video, jobs, cfg=shared["cfg"], series=shared["series"],  # type: ignore[attr-defined]
+                      work=str(work), strict=strict, pure=False)
+
+
 def _run_dask(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path, client: object,
               strict: bool, report: Callable[[dict[str, object]], None]) -> list[dict[str, object]]:
     from dask.distributed import as_completed
 
-    futures = client.map(process_video, jobs, cfg=cfg, series=series, work=str(work), strict=strict,  # type: ignore[attr-defined]
-                         pure=False)
+    futures = _submit(client, jobs, cfg, series, work, strict)
     by_key: dict[str, dict[str, object]] = {}
     for fut in as_completed(futures):
         r = fut.result()
