@@ -59,7 +59,7 @@ def test_the_model_recipes_validate(tmp_path):
     loaded = {}
     for path in sorted((EXAMPLES.parent / "benchmarks" / "motion").glob("*.yaml")):
         filled = tmp_path / path.name
-        filled.write_text(re.sub(r"@[A-Z]+@", str(tmp_path), path.read_text()))
+        filled.write_text(re.sub(r"@[A-Z0-9]+@", str(tmp_path), path.read_text()))
         loaded[path.stem] = load_config(filled, kinds[path.stem.split("_")[0]])
     assert {"sim", "sim_vehicle", "dataset", "dataset_moving", "train", "train_moving"} <= set(loaded)
     assert loaded["dataset"].flow_params.max_step_px is None  # the shipped default model: every pair
