@@ -3,8 +3,8 @@
 # sim_vehicle_2020.yaml, cut by crown_tracks.py, beside the same tripod sessions. The split
 # is given in days so that the tripod days fall as in dataset_moving.yaml (150 train, 60
 # val, 90 test) and every one of the 360 drive days trains (as proportions, the val and
-# test shares would take 236 days, all of them tripod days, and leave 150 tripod train days
-# at 64).
+# test shares would take 236 days, all of them tripod days, and leave 64 tripod days to
+# train instead of 150).
 videos: ["@SIM@/videos/*.mp4", "@CROWNS@/*.mp4", "@CROWNS21@/*.mp4", "@CROWNS20@/*.mp4"]
 station: ["@SIM@/station/en_climate_hourly_*.csv", "@SIMV@/station/en_climate_hourly_*.csv",
           "@SIMV21@/station/en_climate_hourly_*.csv", "@SIMV20@/station/en_climate_hourly_*.csv"]
