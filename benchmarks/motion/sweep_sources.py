@@ -22,14 +22,15 @@ import numpy as np
 from windcam.clips.spec import ClipSpec
 from windcam.config import load_config
 from windcam.estimate.run import tree_frames
-from windcam.features.flow import flow_magnitude
+from windcam.features.flow import FlowParams, flow_magnitude
 from windcam.sim.build import build_scene
 from windcam.sim.config import SimConfig
 from windcam.sim.run import campaign
 from windcam.sim.scene import Scene, project, render, truth_table
 
 SPEC = ClipSpec().model_copy(update={"out_size": 112})
-CAP = 4.0  # FlowParams().cap_px: the channel back to px per step
+CAP = FlowParams().cap_px  # the channel back to px per step
+THIRD = SPEC.out_size // 3  # the window's central third: [THIRD, out_size - THIRD)
 
 
 def calm_config(speed_mps: float, days: int) -> SimConfig:
@@ -66,7 +67,7 @@ def centre_flow(scene: Scene, camera: str) -> list[float]:
                 continue
             crops, _ = tree_frames(frames[a:a + n], t[a + k], box, t[a:a + n], spec=SPEC, camera=camera, order=2)
             m = flow_magnitude(crops[k]) * CAP
-            out.append(float(m[37:75, 37:75].mean()))
+            out.append(float(m[THIRD:-THIRD, THIRD:-THIRD].mean()))
     return out
 
 
