@@ -1,7 +1,13 @@
-"""End-to-end speed of ``windcam estimate`` (issue #12): real-time factor (video seconds per
-wall second, decoding included) on simulated 30 fps ``phase2`` videos with 5 trees, at
-1280×720 and 1920×1080, 2 threads, with a per-stage breakdown (decode, detect, track,
-crop, flow, cnn, write). Targets: ≥ 3× at 720p30 and ≥ 1× at 1080p30.
+"""End-to-end speed of ``windcam estimate`` (issues #12, #29): real-time factor (video
+seconds per wall second, decoding included) on simulated 30 fps ``phase2`` videos with 5
+trees, at 1280×720 and 1920×1080, 2 threads, with a per-stage breakdown (survey, decode,
+detect, track, crop, flow, cnn, write). Targets: ≥ 3× at 720p30 and ≥ 1× at 1080p30.
+
+Three runs per size: a fixed camera with the crown map (the default: a first pass gathers
+detections on every 2nd sampled frame, the second pass reads the map without detecting),
+the same video with per-segment SORT (``crowns.mode: sort``, the seed's route: the
+baseline of the ratio), and a moving vehicle (camera auto: no still map, so SORT reuses the
+survey's detections and detects the other frames).
 
     python benchmarks/bench_estimate.py [--model default] [--detector default] [--seconds 32.4]
 
@@ -25,7 +31,8 @@ from windcam.models.shipped import resolve_motion_model
 from windcam.sim.config import SimConfig
 from windcam.sim.run import run_sim
 
-STAGES = ("decode", "detect", "track", "crop", "flow", "cnn", "write")
+STAGES = ("survey", "decode", "detect", "track", "crop", "flow", "cnn", "write")
+RUNS = (("fixed, SORT (baseline)", 0.0, "sort"), ("fixed, crown map", 0.0, "map"), ("vehicle 6 m/s, auto", None, "map"))
 
 
 def main() -> None:
@@ -38,22 +45,31 @@ def main() -> None:
     args = ap.parse_args()
     backend, path = resolve_motion_model(args.model)
     print(f"machine: {machine()}, 2 threads; detector {args.detector}, model {path} ({backend})")
-    print("| video | video s | wall s | real-time factor | " + " | ".join(STAGES) + " | open |")
-    print("| --- | --- | --- | --- | " + " | ".join("---" for _ in STAGES) + " | --- |")
+    print("| video | route | video s | wall s | real-time factor | ÷ SORT | " + " | ".join(STAGES) + " | open |")
+    print("| --- | --- | --- | --- | --- | --- | " + " | ".join("---" for _ in STAGES) + " | --- |")
     for w, h in ((1280, 720), (1920, 1080)):
         with tempfile.TemporaryDirectory() as tmp:
-            cfg = SimConfig(preset="phase2", days=1, minutes=args.seconds / 60, fps=30, width=w, height=h, n_trees=5,
-                            seed=5, start_date="2024-06-01", end_date="2024-06-02", threads=2)
-            video = run_sim(cfg, Path(tmp) / "sim").videos[0]
-            t0 = time.perf_counter()
-            result = estimate_video(video, Path(tmp) / "out", model=path, detector=args.detector, backend=backend,
-                                    cfg=EstimateConfig(threads=2), annotate=not args.no_video)
-            wall = time.perf_counter() - t0
-            s = result.seconds
-            cells = " | ".join(f"{s.get(k, 0.0):.2f}" for k in STAGES)
-            rest = wall - sum(s.values())
-            print(f"| {w}x{h} 30 fps | {args.seconds:.1f} | {wall:.1f} | {args.seconds / wall:.2f}x | {cells} | "
-                  f"{rest:.2f} |")
+            base = None
+            for label, speed, mode in RUNS:
+                cfg = SimConfig(preset="phase2", days=1, minutes=args.seconds / 60, fps=30, width=w, height=h,
+                                n_trees=5, seed=5, start_date="2024-06-01", end_date="2024-06-02", threads=2,
+                                vehicle_speed_mps=speed)
+                sim = Path(tmp) / f"sim_{speed}"
+                if not sim.exists():
+                    run_sim(cfg, sim)
+                video = sorted((sim / "videos").glob("*.mp4"))[0]
+                est = EstimateConfig.model_validate({"threads": 2, "crowns": {"mode": mode}})
+                t0 = time.perf_counter()
+                result = estimate_video(video, Path(tmp) / "out", model=path, detector=args.detector, backend=backend,
+                                        cfg=est, annotate=not args.no_video)
+                wall = time.perf_counter() - t0
+                base = wall if mode == "sort" else base
+                s = result.seconds
+                cells = " | ".join(f"{s.get(k, 0.0):.2f}" for k in STAGES)
+                rest = wall - sum(s.values())
+                ratio = f"{wall / base:.2f}" if base and mode == "map" and speed == 0.0 else "–"
+                print(f"| {w}x{h} 30 fps | {label} | {args.seconds:.1f} | {wall:.1f} | {args.seconds / wall:.2f}x | "
+                      f"{ratio} | {cells} | {rest:.2f} |", flush=True)
 
 
 if __name__ == "__main__":

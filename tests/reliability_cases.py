@@ -203,6 +203,15 @@ CASES: list[Case] = [
          ("e/segments.csv", "e/annotated.mp4")),
     Case("estimate", "no tree in view (a clear sky)", lambda d: ["estimate", str(_sky_video(d)), "--out", "e"], 0,
          "0 with an estimate"),
+    Case("estimate", "--crowns that is not a box (issue #29)",
+         lambda d: ["estimate", str(TREE), "--crowns", "10,20,30", "--out", "e"], 2,
+         "'10,20,30' is not a box; expected x1,y1,x2,y2", ("e",)),
+    Case("estimate", "--crowns outside the frame",
+         lambda d: ["estimate", str(TREE), "--crowns", "5000,10,5100,90", "--out", "e"], 2,
+         "lies outside the", ("e",)),
+    Case("estimate", "--detector vegetation on a 160×120 frame filled with leaves",
+         lambda d: ["estimate", str(_leaves_video(d)), "--detector", "vegetation", "--no-video", "--out", "e"], 0,
+         "2 segments, 2 with an estimate"),
     Case("estimate", "a motion model that does not exist",
          lambda d: ["estimate", str(TREE), "--model", "motion.onnx", "--out", "e"], 1, "motion.onnx does not exist",
          ("e",)),
@@ -224,6 +233,21 @@ def _plain_video(path: Path, seconds: float, bgr: tuple[int, int, int]) -> Path:
     with VideoWriter(path, width=160, height=96, fps=10) as w:
         for _ in range(round(seconds * 10)):
             w.write(np.full((96, 160, 3), bgr, np.uint8), bgr=True)
+    return path
+
+
+def _leaves_video(folder: Path) -> Path:
+    """6 s of 160×120 foliage to every edge (a webcam on one crown), at 10 fps."""
+    import numpy as np
+
+    from windcam.video.writer import VideoWriter
+
+    rng = np.random.default_rng(29)
+    path = folder / "20240601T120000Z.mp4"
+    with VideoWriter(path, width=160, height=120, fps=10) as w:
+        for _ in range(60):
+            leaves = np.array([50, 140, 60]) + rng.integers(0, 60, (120, 160, 1))
+            w.write(leaves.clip(0, 255).astype(np.uint8), bgr=True)
     return path
 
 

@@ -5,9 +5,10 @@ with and without the flow channel, on a fixed and a moving camera.
     windcam sim -c benchmarks/estimate/phase2_vehicle.yaml --out SIM/vehicle
     python benchmarks/estimate/phase2.py SIM/fixed SIM/vehicle --out docs/results
 
-Each segment is decoded and detected once; both motion models (``--model`` with its flow
-channel, ``--grey`` without) read the same tracked crowns through the library's
-``estimate_segment``, with c_min 0 so every tracked tree and its confidence is kept; with
+Each video goes through the estimate's own path (a still camera's crown map, SORT per
+segment otherwise; ``--crowns sort``: the seed's rule everywhere); both motion models
+(``--model`` with its flow channel, ``--grey`` without) read the same crowns, with c_min
+0 so every tracked tree and its confidence is kept; with
 ``--moving-model`` the flow model's trees seen from a moving camera are read by that model
 (as ``windcam estimate --moving-model`` does).
 Fusions (weighted / mean / max), the c_min sweep and the central-crown baseline are then
@@ -40,8 +41,8 @@ from windcam.bench.phase2 import (
     segment_table,
     sweep,
 )
-from windcam.detect import open_detector
 from windcam.estimate.config import EstimateConfig
+from windcam.estimate.pipeline import open_estimate_detector
 
 C_MIN = 0.4
 SWEEP = (0.3, 0.4, 0.5, 0.6, 0.7)
@@ -124,21 +125,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--grey", default="default-grey")
     ap.add_argument("--detector", default="default")
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--crowns", choices=("map", "sort"), default="map",
+                    help="map: the estimate's default (a still camera's crown map); sort: per-segment SORT")
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    cfg = EstimateConfig(c_min=0.0, threads=args.threads)
+    cfg = EstimateConfig.model_validate({"c_min": 0.0, "threads": args.threads, "crowns": {"mode": args.crowns}})
     models = {"flow": open_motion_model(args.model, threads=args.threads),
               "grey": open_motion_model(args.grey, threads=args.threads)}
     moving = {"flow": open_motion_model(args.moving_model, threads=args.threads)} if args.moving_model else None
-    detector = open_detector(args.detector, cfg=cfg.detect)
+    detector = open_estimate_detector(args.detector, cfg=cfg)
     t0 = time.perf_counter()
     trees = pd.concat([run_campaign(args.fixed, "fixed camera", models, detector, cfg, moving=moving),
                        run_campaign(args.vehicle, "vehicle 6 m/s", models, detector, cfg, moving=moving)],
                       ignore_index=True)
     trees.to_csv(args.out / "trees.csv", index=False)
-    res: dict = {"model": args.model, "moving_model": args.moving_model, "grey": args.grey,
+    res: dict = {"model": args.model, "crowns": args.crowns, "moving_model": args.moving_model, "grey": args.grey,
                  "detector": args.detector,
                  "c_min": C_MIN, "seconds": round(time.perf_counter() - t0, 1), "campaigns": {}}
     for camp, t in trees.groupby("campaign", sort=False):

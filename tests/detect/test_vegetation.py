@@ -3,6 +3,8 @@ import json
 import av
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from tests.conftest import DATA, fixture_path
 from windcam.detect import DetectConfig, open_detector
@@ -145,3 +147,38 @@ def test_overlapping_crowns_of_two_colours_are_offered_apart():
     assert (matched(v) > 0.8).all()
     # one region holds both: without its colour parts neither crown is boxed alone
     assert (matched(v.model_copy(update={"colour_split_weight": 0.0})) < 0.5).all()
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(32, 3840), st.integers(24, 2160), st.sampled_from(["green", "noise", "sky", "black", "split"]),
+       st.integers(0, 2**16))
+def test_never_crashes_whatever_the_frame_size(w, h, kind, seed):
+    """Any size from 32×24 to 4K, frames filled with foliage, noise, sky or nothing (a frame
+    filled with foliage once crashed the watershed: its distance transform had no edge)."""
+    rng = np.random.default_rng(seed)
+    img = np.zeros((h, w, 3), np.uint8)
+    if kind == "green":
+        img[:] = (40, 150, 60)
+        img += rng.integers(0, 40, (h, w, 1), dtype=np.uint8)
+    elif kind == "noise":
+        img = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+    elif kind == "sky":
+        img[:] = (230, 200, 170)
+    elif kind == "split":
+        img[: h // 2] = (230, 200, 170)
+        img[h // 2:] = (40, 150, 60)
+    found = VegetationDetector(DetectConfig()).detect([img])[0]
+    assert len(found) <= DetectConfig().max_det
+    if len(found):
+        assert (found.xyxy[:, :2] >= 0).all() and (found.xyxy[:, 2] <= w).all() and (found.xyxy[:, 3] <= h).all()
+
+
+def test_a_crown_filling_a_small_frame_is_one_crown():
+    """A webcam on one tree: foliage to every edge of a 160×120 frame is one whole-frame
+    crown (it raised 'Maximum allowed dimension exceeded' before)."""
+    rng = np.random.default_rng(8)
+    img = (np.array([40, 140, 60]) + rng.integers(0, 50, (120, 160, 1))).clip(0, 255).astype(np.uint8)
+    found = VegetationDetector(DetectConfig()).detect([img])[0]
+    assert len(found) >= 1
+    best = found.xyxy[np.argmax(found.confidence)]
+    assert iou_matrix(best[None], np.array([[0, 0, 160, 120]], float))[0, 0] > 0.8

@@ -1,6 +1,8 @@
 """The estimate on real footage (tests/data/video/tree_window.mp4), with the training-free
 and the shipped detectors: every output written, the tree found."""
 
+import json
+
 import pandas as pd
 import pytest
 
@@ -19,7 +21,8 @@ def test_estimate_on_the_real_tree(tiny_motion_model, tmp_path, detector, backen
     seg = pd.read_csv(out / "segments.csv")
     assert len(seg) == 1 and seg["n_trees"][0] >= 1  # 4.5 s: one segment, the tree tracked through it
     assert seg["t_start_utc"][0] == "2024-06-01T12:00:00Z"
-    assert set(result.seconds) >= {"decode", "detect", "track", "crop", "flow", "cnn", "write"}
+    assert set(result.seconds) >= {"survey", "decode", "crop", "flow", "cnn", "write"}  # the crown map route
+    assert json.loads((out / "crowns.json").read_text())["route"] == "map"
 
 
 @pytest.mark.parametrize("detector", ["yolo", "onnx", "vegetation"])

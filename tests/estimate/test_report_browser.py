@@ -16,6 +16,6 @@ def test_estimate_report_renders_in_chromium(tiny_motion_model, phase2_video, tm
     dom, log = chromium_dom(out / "report.html", tmp_path)
     m = re.search(r'data-check="images=(\d+) broken=(\d+)"', dom)
     assert m is not None, log[-2000:]
-    assert int(m[1]) == 2 and int(m[2]) == 0  # the series and the scatter plot
+    assert int(m[1]) == 3 and int(m[2]) == 0  # the crown map, the series and the scatter plot
     assert console_errors(log) == []
-    assert "Against the station" in dom
+    assert "Against the station" in dom and "crown map gathered over the video" in dom

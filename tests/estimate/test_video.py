@@ -69,7 +69,8 @@ def test_segments_without_trees_say_why(tiny_motion_model, tmp_path):
             w.write(np.full((96, 160, 3), (150, 180, 230), np.uint8))
     estimate_video(path, tmp_path / "e", model=tiny_motion_model, detector="vegetation", backend="torch")
     seg = pd.read_csv(tmp_path / "e" / "segments.csv")
-    assert seg["reason"].tolist() == ["no tree detected"] and np.isnan(seg["wind_kmh"][0])
+    assert seg["reason"][0].startswith("no crown found in 50% of the frames") and np.isnan(seg["wind_kmh"][0])
+    assert "try --crowns" in seg["reason"][0]
 
 
 def test_too_short_or_corrupt_video_is_one_clear_error(tiny_motion_model, tmp_path):
@@ -146,3 +147,56 @@ def test_a_moving_camera_model_must_cut_the_same_segments():
     main.check_twin(MotionModel(None, None, ClipSpec(out_size=112, crop_margin=0.2), Path("twin.onnx")))
     with pytest.raises(CheckpointError, match=r"twin\.onnx samples 16 frames over 2\.7 s"):
         main.check_twin(MotionModel(None, None, ClipSpec(n_frames=16), Path("twin.onnx")))
+
+
+def test_a_still_camera_reads_its_crown_map_in_every_segment(tiny_motion_model, phase2_video, tmp_path):
+    """camera auto on a tripod scene: one crown map for the video (crowns.json), the same
+    crowns in the same windows in every segment, the map drawn in the report."""
+    out = tmp_path / "e"
+    estimate_video(phase2_video, out, model=tiny_motion_model, detector="default", detector_backend="onnx",
+                   backend="torch", annotate=False, cfg=EstimateConfig(c_min=0.0))
+    doc = json.loads((out / "crowns.json").read_text())
+    assert doc["route"] == "map" and len(doc["windows"]) == 1 and doc["windows"][0]["still"]
+    ids = {c["crown_id"] for c in doc["crowns"]}
+    assert len(ids) >= 3 and all(0 < c["confidence"] <= 1 and c["share"] >= 0.5 for c in doc["crowns"])
+    trees = pd.read_csv(out / "trees.csv")
+    for _, g in trees.groupby("segment"):
+        assert set(g["track_id"]) == ids and (g["frames_seen"] == 20).all() and (g["camera"] == "fixed").all()
+    windows = trees.groupby("track_id")[["x1", "y1", "x2", "y2"]].nunique()
+    assert (windows == 1).all().all()  # one window per crown for the whole video
+    html = (out / "report.html").read_text()
+    assert "crown map gathered over the video" in html and (out / "crowns.png").stat().st_size > 0
+
+
+def test_given_crowns_are_read_in_every_segment_with_confidence_one(tiny_motion_model, phase2_video, tmp_path):
+    from windcam.cli import main
+
+    out = tmp_path / "g"
+    assert main(["estimate", str(phase2_video), "--model", str(tiny_motion_model), "--model-backend", "torch",
+                 "--crowns", "10,20,110,200;300,40,420,250", "--no-video", "--out", str(out)]) == 0
+    trees = pd.read_csv(out / "trees.csv")
+    assert trees.groupby("segment").size().tolist() == [2, 2] and (trees["confidence"] == 1.0).all()
+    first = trees[trees["track_id"] == 1].iloc[0]
+    assert first["x1"] < 10 and first["x2"] > 110  # the box padded by the model's crop margin
+    assert json.loads((out / "crowns.json").read_text())["route"] == "given"
+    again = tmp_path / "again"  # the crowns.json of a run, given back
+    assert main(["estimate", str(phase2_video), "--model", str(tiny_motion_model), "--model-backend", "torch",
+                 "--crowns", str(out / "crowns.json"), "--no-video", "--out", str(again)]) == 0
+    pd.testing.assert_frame_equal(pd.read_csv(again / "trees.csv"), trees)
+
+
+def test_sort_on_the_surveys_floor_detections_sees_what_the_threshold_detector_sees(phase2_video):
+    """A window read by SORT reuses the survey's detections (down to the floor), cut at the
+    threshold: the same boxes the detector gives at that threshold."""
+    from windcam.detect import DetectConfig, open_detector
+    from windcam.estimate.run import open_motion_model
+    from windcam.estimate.segments import iter_segments, segment_spec
+
+    spec = open_motion_model("default", threads=1).spec
+    seg = next(iter_segments(phase2_video, segment_spec(spec)))
+    floor = open_detector("default", backend="onnx", cfg=DetectConfig(conf_threshold=0.05)).detect(seg.bgr[:6])
+    at = open_detector("default", backend="onnx", cfg=DetectConfig()).detect(seg.bgr[:6])
+    for f, a in zip(floor, at, strict=True):
+        cut = f[f.confidence >= 0.35]
+        assert len(cut) == len(a) and len(f) > len(a)
+        np.testing.assert_allclose(cut.xyxy, a.xyxy, atol=1e-3)

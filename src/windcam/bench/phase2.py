@@ -2,8 +2,9 @@
 segment read by several motion models at once, then per-tree, central-crown and fused
 scores against the station, with day-bootstrap intervals.
 
-Each segment is decoded and detected once; every model reads the same tracked crowns
-through :func:`windcam.estimate.run.estimate_segment` with c_min 0, so every tree and its
+Each video goes through the estimate's own path (:func:`windcam.estimate.pipeline.iter_estimates`:
+a still camera's crown map, or SORT per segment, as ``cfg`` says); every model reads the
+same crowns with c_min 0, so every tree and its
 confidence is kept; fusions, the c_min sweep and the central-crown baseline are computed
 afterwards with :func:`windcam.estimate.fusion.fuse`. Labels: the simulated station at
 each segment's middle (as ``windcam estimate --station``) and the simulator's true wind at
@@ -23,10 +24,12 @@ import pandas as pd
 from windcam.clips.labels import BINS_KMH
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.fusion import fuse
-from windcam.estimate.run import MotionModel, SegmentEstimate, detect_segment, estimate_segment, open_motion_model
-from windcam.estimate.segments import Segment, iter_segments
+from windcam.estimate.pipeline import iter_estimates, open_crowns
+from windcam.estimate.run import MotionModel, SegmentEstimate, open_motion_model
+from windcam.estimate.segments import Segment
 from windcam.evaluate.metrics import block_groups, bootstrap, regression_report
 from windcam.video.names import start_or_none
+from windcam.video.reader import probe
 
 logger = logging.getLogger(__name__)
 
@@ -82,15 +85,13 @@ def run_campaign(sim: str | Path, name: str, models: dict[str, MotionModel], det
         if keep is not None and day not in keep:
             continue
         truth = _truth(sim, video.stem)
-        for seg in iter_segments(video, spec):
-            dets = detect_segment(detector, seg)
+        info = probe(video)
+        crowns = open_crowns(video, spec, detector, cfg, frame_wh=(info.width, info.height))
+        for seg, per_model in iter_estimates(video, detector, models, cfg, crowns=crowns, moving=moving):
             t_true = truth.loc[seg.start_s: seg.start_s + spec.clip_s]
             base = {"campaign": name, "video": video.stem, "day": day, "segment": seg.index,
                     "t_mid_utc": start + pd.Timedelta(seconds=seg.start_s + spec.clip_s / 2),
                     "true_kmh": float(t_true.mean()) if len(t_true) else np.nan}
-            per_model = {key: estimate_segment(seg, dets, m.net, spec=m.spec, norm=m.norm, cfg=cfg,
-                                               moving=(moving or {}).get(key))
-                         for key, m in models.items()}
             rows += _tree_rows(base, seg, per_model)
             if on_segment is not None:
                 on_segment(seg, next(iter(per_model.values())))

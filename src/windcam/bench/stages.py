@@ -266,7 +266,7 @@ def _phase2_models(ctx: BenchContext) -> dict[str, Any]:
 def _phase2(ctx: BenchContext, folder: Path) -> dict[str, Any]:
     """Every tracked tree of the validation and test days, read by every model."""
     from windcam.bench.phase2 import run_campaign
-    from windcam.detect import open_detector
+    from windcam.estimate.pipeline import open_estimate_detector
     from windcam.estimate.preview import draw_segment_frame
 
     p2 = ctx.cfg.phase2
@@ -275,7 +275,7 @@ def _phase2(ctx: BenchContext, folder: Path) -> dict[str, Any]:
     wanted = [d for d, s in split_of.items() if s in ("val", "test")]
     cfg = p2.estimate.model_copy(update={"c_min": 0.0})
     cfg = cfg.model_copy(update={"detect": cfg.detect.model_copy(update={"imgsz": ctx.cfg.detector.imgsz})})
-    detector = open_detector(ctx.stage("detector") / "run" / "weights" / "best.onnx", cfg=cfg.detect)
+    detector = open_estimate_detector(ctx.stage("detector") / "run" / "weights" / "best.onnx", cfg=cfg)
     models = _phase2_models(ctx)
     best_frame: dict[str, Any] = {"n": -1}
 

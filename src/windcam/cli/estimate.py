@@ -40,6 +40,11 @@ def estimate(
                                                                           "ISO-8601 UTC.")] = None,
     station: StationOption = None,
     lst_offset: LstOffsetOption = None,
+    crowns: Annotated[Optional[str], typer.Option("--crowns", help="The crowns to read in every segment, for a fixed "
+                                                                   "camera: 'x1,y1,x2,y2[;x1,y1,x2,y2…]' (px), a "
+                                                                   "crowns.json of an earlier estimate, or the "
+                                                                   "detections.txt of windcam detector run; default: "
+                                                                   "a crown map gathered over the video.")] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="EstimateConfig YAML.")] = None,
     no_video: Annotated[bool, typer.Option("--no-video", help="Skip annotated.mp4.")] = False,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1,
@@ -63,7 +68,7 @@ def estimate(
     with progress_display(label, transient=True) as progress:
         results = estimate_videos(
             list(videos), out, workers=workers, scheduler=scheduler, progress=progress, model=model,
-            moving_model=moving_model,
+            moving_model=moving_model, crowns=crowns,
             detector=detector, detector_backend=detector_backend, backend=model_backend, cfg=cfg, start_utc=start_utc,
             annotate=not no_video, station=[str(p) for p in station] if station else None, lst_offset_h=lst_offset)
     for result in results:

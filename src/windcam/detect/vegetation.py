@@ -193,7 +193,10 @@ def _crown_box(part: np.ndarray, min_area: float, horizon: np.ndarray | None) ->
 def _split(component: np.ndarray, cfg: VegetationConfig) -> list[np.ndarray]:
     """One component as one or more crowns: watershed from the distance transform's maxima."""
     comp = component.astype(np.uint8)
-    dist = cv2.distanceTransform(comp, cv2.DIST_L2, 5)
+    # the frame's edge bounds a crown cut by it: without the border, a component that fills the
+    # frame has no background pixel and its distances are "infinite"
+    dist = cv2.distanceTransform(cv2.copyMakeBorder(comp, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=0),
+                                 cv2.DIST_L2, 5)[1:-1, 1:-1]
     radius = float(dist.max())
     min_dist = max(cfg.split_min_dist_frac * radius, 2.0)
     k = _odd(2 * min_dist + 1)
@@ -509,7 +512,10 @@ class VegetationDetector:
             xyxy, conf = self._landscape(small)
         keep = nms(xyxy, conf, iou_threshold=self.cfg.iou_threshold, score_threshold=self.cfg.conf_threshold,
                    max_det=self.cfg.max_det)
-        return Detections(xyxy[keep] / scale, conf[keep])
+        # back to the frame's pixels, per axis (the work size is rounded), inside the frame
+        to_frame = np.array([w0, h0, w0, h0], np.float64) / np.array([small.shape[1], small.shape[0]] * 2)
+        boxes = np.clip(np.asarray(xyxy, np.float64).reshape(-1, 4)[keep] * to_frame, 0, [w0, h0, w0, h0])
+        return Detections(boxes, conf[keep])
 
     def _landscape(self, small: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         v = self.cfg.vegetation

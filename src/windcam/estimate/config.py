@@ -9,7 +9,7 @@ from pydantic import Field
 from windcam.config import StageConfig
 from windcam.detect.config import DetectConfig
 
-__all__ = ["EstimateConfig", "SortConfig"]
+__all__ = ["CrownMapConfig", "EstimateConfig", "SortConfig"]
 
 
 class SortConfig(StageConfig):
@@ -18,6 +18,36 @@ class SortConfig(StageConfig):
     max_age: int = Field(1, ge=0, le=100, description="Frames a track survives unmatched.")
     min_hits: int = Field(3, ge=0, le=100, description="Matches before a track is reported.")
     iou_threshold: float = Field(0.3, ge=0, le=1, description="Minimum IoU of a match.")
+
+
+class CrownMapConfig(StageConfig):
+    """The crown map of a still camera: crowns found once from detections gathered over many
+    frames (see :mod:`windcam.estimate.crowns`)."""
+
+    mode: Literal["map", "sort"] = Field(
+        "map", description="map: a still camera's crowns come from detections voted over a window of the "
+                           "video (camera fixed, or auto once judged still); sort: per-segment SORT tracks, as "
+                           "for a moving camera.")
+    floor: float = Field(0.05, ge=0, le=1, description="Detections down to this confidence are gathered.")
+    survey_every: int = Field(2, ge=1, le=20, description="Gather detections on every n-th sampled frame.")
+    window_s: float = Field(30.0, gt=0, le=3600, description="Length of the video, s, one map is gathered over "
+                                                             "(a new window also starts where the view "
+                                                             "changes).")
+    min_share: float = Field(0.5, gt=0, le=1, description="A crown is kept when found in at least this share "
+                                                          "of its window's surveyed frames.")
+    match_iou: float = Field(0.3, gt=0, le=1, description="A detection joins a crown when its IoU with the "
+                                                          "crown's mean box is at least this.")
+    evidence_share: float = Field(0.5, gt=0, le=1, description="A crown's confidence combines its per-frame "
+                                                               "confidences as 1 − Π(1 − c_k)^(1 / (share · "
+                                                               "n)) over the window's n surveyed frames (0 "
+                                                               "where unseen): a crown seen at c in every frame "
+                                                               "reads 1 − (1 − c)^(1/share).")
+    still_share: float = Field(0.5, ge=0, le=1, description="camera auto: a window is read from its map when "
+                                                            "the map's crowns hold at least this share of its "
+                                                            "detections above conf_threshold (otherwise its "
+                                                            "crowns move: per-segment SORT).")
+    cut_corr: float = Field(0.5, ge=-1, le=1, description="Two surveyed frames whose 32×24 thumbnails "
+                                                          "correlate below this are a change of view (a cut).")
 
 
 class EstimateConfig(StageConfig):
@@ -40,4 +70,5 @@ class EstimateConfig(StageConfig):
     batch: int = Field(16, ge=1, le=256, description="Trees per motion-model call.")
     threads: int = Field(2, ge=1, le=256, description="CPU threads of the motion model.")
     sort: SortConfig = Field(default_factory=SortConfig)
+    crowns: CrownMapConfig = Field(default_factory=CrownMapConfig)
     detect: DetectConfig = Field(default_factory=DetectConfig)

@@ -13,7 +13,37 @@ import pandas as pd
 from windcam._io import pyplot, save_figure_atomic
 from windcam.evaluate.report import CSS, embed_png, interval_table
 
-__all__ = ["plot_series", "render_estimate_report"]
+__all__ = ["draw_crown_map", "plot_series", "render_estimate_report"]
+
+
+def draw_crown_map(frame_bgr: np.ndarray, crowns: list[dict], path: Path, *, c_min: float = 0.0,
+                   width_px: tuple[int, int] = (480, 960)) -> Path:
+    """The crowns read (``crowns.json`` entries: ``crown_id``, ``xyxy``, ``confidence``) drawn
+    on a frame (BGR uint8): green, grey below ``c_min``; saved as a PNG scaled into
+    ``width_px`` (min, max)."""
+    import cv2
+
+    from windcam._io import write_bytes_atomic
+
+    w = frame_bgr.shape[1]
+    scale = float(np.clip(w, *width_px)) / w
+    img = cv2.resize(frame_bgr, None, fx=scale, fy=scale,
+                     interpolation=cv2.INTER_AREA if scale < 1 else cv2.INTER_LINEAR)
+    thick = max(1, round(img.shape[1] / 400))
+    for c in crowns:
+        x1, y1, x2, y2 = (int(round(v * scale)) for v in c["xyxy"])
+        colour = (0, 200, 0) if c["confidence"] >= c_min else (160, 160, 160)
+        cv2.rectangle(img, (x1, y1), (max(x1, x2 - 1), max(y1, y2 - 1)), colour, thick)
+        label = f"{c['crown_id']}: {c['confidence']:.2f}"
+        size = max(0.35, img.shape[1] / 1400)
+        (tw, th), _ = cv2.getTextSize(label, cv2.FONT_HERSHEY_SIMPLEX, size, 1)
+        ty = max(th + 2, y1 + th + 2)
+        cv2.rectangle(img, (x1, ty - th - 2), (x1 + tw + 2, ty + 2), (0, 0, 0), -1)
+        cv2.putText(img, label, (x1 + 1, ty), cv2.FONT_HERSHEY_SIMPLEX, size, colour, 1, cv2.LINE_AA)
+    ok, png = cv2.imencode(".png", img)
+    if not ok:
+        raise ValueError(f"could not encode {path}")
+    return write_bytes_atomic(path, png.tobytes())
 
 
 def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, title: str) -> Path:
@@ -52,7 +82,7 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
             f"{meta['clip_s']} s ({meta['n_frames']} sampled frames each), {have} with an estimate. Model "
             f"<code>{html.escape(meta['model'])}</code>, detector <code>{html.escape(meta['detector'])}</code>, "
             f"fusion <b>{html.escape(meta['fusion'])}</b>, c_min {meta['c_min']}, tracks kept when seen in "
-            f"{meta['keep_share']:.0%} of a segment.</p>")
+            f"{meta['keep_share']:.0%} of a segment.</p>" + _crowns_line(meta))
     w = segments["wind_kmh"].to_numpy()
     fin = w[np.isfinite(w)]
     summary = ("<table><tr><th>segments</th><th>with an estimate</th><th>mean wind, km/h</th>"
@@ -78,6 +108,19 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>windcam estimate</title>"
             f"<style>{CSS}</style></head><body>{head}{body}{note}"
             + "".join(embed_png(f) for f in figures) + "</body></html>\n")
+
+
+def _crowns_line(meta: dict[str, Any]) -> str:
+    route = meta.get("crowns_route")
+    if route == "given":
+        return f"<p>Crowns: {meta['crowns']} given by the user (<code>--crowns</code>), read in every segment.</p>"
+    if route == "map":
+        return (f"<p>Crowns: a crown map gathered over the video (windows of {meta['crown_window_s']:g} s; a crown "
+                f"is kept where it is found in {meta['crown_min_share']:.0%} of a window's surveyed frames); "
+                f"{meta['crowns']} in the map drawn below (<code>crowns.json</code>).</p>")
+    if route == "sort":
+        return "<p>Crowns: SORT tracks within each segment (moving camera, or crown mode <code>sort</code>).</p>"
+    return ""
 
 
 #: Below this range of the station labels (km/h) over the scored segments, metrics that

@@ -13,7 +13,7 @@ import contextlib
 import logging
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +32,7 @@ from windcam.train.data import Norm, input_tensor
 logger = logging.getLogger(__name__)
 
 __all__ = ["MotionModel", "SegmentEstimate", "StageTimer", "TreeEstimate", "detect_segment", "estimate_segment",
-           "open_motion_model", "readable_tracks", "tree_frames", "tree_input"]
+           "estimate_tracks", "open_motion_model", "readable_tracks", "tree_frames", "tree_input"]
 
 
 @dataclass(frozen=True)
@@ -179,23 +179,45 @@ def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, ca
 def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: ClipSpec, norm: Norm,
                      cfg: EstimateConfig, moving: MotionModel | None = None,
                      timer: StageTimer | None = None) -> SegmentEstimate:
-    """Fuse the trees of one segment (detections given, one per sampled frame); ``moving``,
-    when given, reads the trees whose window follows a moving camera (with its own crop
-    margin, size and norm; it must sample the segment as ``spec`` does, see
-    :meth:`MotionModel.check_twin`, which callers run once)."""
+    """Fuse the trees of one segment tracked by SORT (detections given, one per sampled
+    frame); ``moving``, when given, reads the trees whose window follows a moving camera
+    (with its own crop margin, size and norm; it must sample the segment as ``spec`` does,
+    see :meth:`MotionModel.check_twin`, which callers run once)."""
     timer = timer or StageTimer()
     end = seg.start_s + spec.clip_s
-    empty = Fused(np.nan, np.nan, np.nan, 0)
     if not any(len(d) for d in dets):
-        return SegmentEstimate(seg.index, seg.start_s, end, empty, reason="no tree detected", detections=dets)
+        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY, reason=NO_CROWN, detections=dets)
     with timer("track"):
         tracks = kept_tracks(dets, cfg.sort, keep_share=cfg.keep_share)
     if not tracks:
-        return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
-                               reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment")
-    tracks, cams = readable_tracks(tracks, seg.instants_s, seg.frame_wh, cfg)
+        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY, detections=dets,
+                               reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment; {TRY}")
+    est = estimate_tracks(seg, tracks, model, spec=spec, norm=norm, cfg=cfg, moving=moving, timer=timer)
+    return replace(est, detections=dets)
+
+
+#: What a user can try when a segment has no crown to read.
+TRY = "try --crowns x1,y1,x2,y2 or --detector vegetation"
+NO_CROWN = f"no tree detected; {TRY}"
+_EMPTY = Fused(np.nan, np.nan, np.nan, 0)
+
+
+def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: ClipSpec, norm: Norm,
+                    cfg: EstimateConfig, moving: MotionModel | None = None, camera: str | None = None,
+                    timer: StageTimer | None = None) -> SegmentEstimate:
+    """Fuse the given crown tracks of one segment (from SORT or a crown map). ``camera``
+    forces every track's camera (a crown map's crowns are ``fixed``); by default
+    ``cfg.camera`` decides per track."""
+    timer = timer or StageTimer()
+    end = seg.start_s + spec.clip_s
     if not tracks:
-        return SegmentEstimate(seg.index, seg.start_s, end, empty, detections=dets,
+        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY, reason=NO_CROWN)
+    if camera is None:
+        tracks, cams = readable_tracks(tracks, seg.instants_s, seg.frame_wh, cfg)
+    else:
+        cams = [camera] * len(tracks)
+    if not tracks:
+        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY,
                                reason="every tracked crown leaves the view within the segment")
     main = MotionModel(model, norm, spec)
     readers = (main, moving or main)
@@ -219,10 +241,10 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
                           round(float(c), 4), round(float(v), 3), bool(u), cam, len(t.frames))
              for t, c, v, u, cam in zip(tracks, conf, winds, used, cams, strict=True)]
     if not used.any():
-        return SegmentEstimate(seg.index, seg.start_s, end, empty, trees, windows=windows, detections=dets,
+        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY, trees, windows=windows,
                                reason=f"every tree below c_min {cfg.c_min}")
     fused = fuse(winds[used], conf[used], method=cfg.fusion)
-    return SegmentEstimate(seg.index, seg.start_s, end, fused, trees, windows=windows, detections=dets)
+    return SegmentEstimate(seg.index, seg.start_s, end, fused, trees, windows=windows)
 
 
 def check_motion_model(header: dict[str, Any], path: str | Path) -> None:

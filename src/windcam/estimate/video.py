@@ -17,12 +17,11 @@ import numpy as np
 import pandas as pd
 
 from windcam._io import write_json_atomic, write_text_atomic
-from windcam.detect import open_detector
 from windcam.errors import VideoError
 from windcam.estimate.config import EstimateConfig
+from windcam.estimate.pipeline import Crowns, iter_estimates, open_crowns, open_estimate_detector, uses_crown_map
 from windcam.estimate.preview import PreviewWriter
-from windcam.estimate.run import SegmentEstimate, StageTimer, detect_segment, estimate_segment, open_motion_model
-from windcam.estimate.segments import iter_segments
+from windcam.estimate.run import MotionModel, SegmentEstimate, StageTimer, open_motion_model
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc_array
 from windcam.video.names import start_or_none
@@ -74,7 +73,7 @@ def _finite(obj: object) -> object:
 def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "default",
                    moving_model: str | Path | None = None,
                    detector: str | Path = "default", detector_backend: str = "auto", backend: str = "auto",
-                   cfg: EstimateConfig | None = None,
+                   cfg: EstimateConfig | None = None, crowns: str | Path | None = None,
                    start_utc: str | None = None, annotate: bool = True, station: list[str] | None = None,
                    lst_offset_h: float | None = None, progress: Progress | None = None) -> EstimateResult:
     """Estimate the wind of every segment of ``video``; write the outputs into ``out``.
@@ -82,10 +81,12 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     ``model`` is a shipped motion model (``default``, ``default-grey``, ``default-moving``)
     or a file, run on ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`);
     ``moving_model`` (the same kinds), when given, reads the trees whose window follows a
-    moving camera.
+    moving camera. ``crowns`` (boxes ``x1,y1,x2,y2[;…]``, a ``crowns.json`` or a
+    ``detections.txt``, :func:`windcam.estimate.crowns.given_crowns`) are read in every
+    segment as a fixed camera's; otherwise a still camera's crowns come from a crown map
+    gathered over the video (``cfg.crowns``; :mod:`windcam.estimate.crowns`) and a moving
+    camera's from per-segment SORT.
     """
-    from windcam.models.shipped import MOTION_ASSETS
-
     cfg = cfg or EstimateConfig()
     video, out = Path(video), Path(out)
     info = probe(video)
@@ -93,29 +94,70 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     moving = open_motion_model(moving_model, threads=cfg.threads, backend=backend) if moving_model else None
     if moving is not None:
         main.check_twin(moving)  # before any output is written
-    spec, norm, model = main.spec, main.norm, main.path
-    det = open_detector(detector, backend=detector_backend, cfg=cfg.detect)  # type: ignore[arg-type]
+    spec = main.spec
+    surveying = crowns is None and uses_crown_map(cfg)
+    det = open_estimate_detector(detector, backend=detector_backend, cfg=cfg, surveying=surveying)
     start = start_or_none(video, start_utc)
     total = spec.count(info.duration_s) if math.isfinite(info.duration_s) else None
     if total == 0:
         raise VideoError(f"{video} lasts {info.duration_s:.2f} s, shorter than one {spec.clip_s} s segment")
+    timer = StageTimer()
+    with timer("survey"):
+        found = open_crowns(video, spec, det, cfg, given=crowns, frame_wh=(info.width, info.height),
+                            tick=lambda k: progress and progress(ProgressUpdate("crown map", k, total)))
     out.mkdir(parents=True, exist_ok=True)
+    seg_rows, tree_rows, first_frame = _read_segments(video, out, main=main, moving=moving, det=det, cfg=cfg,
+                                                      crowns=found, annotate=annotate, start=start, total=total,
+                                                      frame_wh=(info.width, info.height), timer=timer,
+                                                      progress=progress)
+    segments = pd.DataFrame(seg_rows)
+    trees = pd.DataFrame(tree_rows, columns=["segment", "t_start_utc", "track_id", "x1", "y1", "x2", "y2",
+                                             "confidence", "wind_kmh", "used", "camera", "frames_seen"])
+    metrics = None
+    columns = ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]
+    if station:
+        segments, metrics = _with_station(segments, station, start, spec.clip_s, lst_offset_h)
+        columns.append("station_wind_kmh")
+    write_text_atomic(out / "segments.csv", segments[columns].to_csv(index=False, lineterminator="\n"))
+    write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
+    crown_doc = _crown_doc(video, found, spec.clip_s, (info.width, info.height))
+    write_json_atomic(out / "crowns.json", crown_doc)
+    meta = _meta(video, main, moving, detector, cfg, spec, trees, crown_doc)
+    by_segment: dict[int, list[dict]] = {}
+    for t in tree_rows:
+        by_segment.setdefault(t["segment"], []).append(t)
+    write_json_atomic(out / "segments.json", _finite({
+        **meta, "metrics": metrics,
+        "segments": [{**r, "trees": by_segment.get(r["segment"], [])} for r in segments.to_dict("records")]}))
+    with timer("write"):
+        survey = found.survey
+        frame = survey.first_frames[crown_doc["window"]] if survey is not None and survey.first_frames else \
+            first_frame
+        _report(out, meta, segments, trees, metrics, crown_doc, frame)
+    logger.info("stage seconds: %s", {k: round(v, 2) for k, v in timer.seconds.items()})
+    return EstimateResult(video, out, segments, trees, dict(timer.seconds), metrics)
+
+
+def _read_segments(video: Path, out: Path, *, main: MotionModel, moving: MotionModel | None, det,
+                   cfg: EstimateConfig, crowns: Crowns, annotate: bool, start, total: int | None,
+                   frame_wh: tuple[int, int], timer: StageTimer,
+                   progress: Progress | None) -> tuple[list[dict], list[dict], np.ndarray | None]:
+    """The second pass (:func:`~windcam.estimate.pipeline.iter_estimates`): rows of
+    ``segments.csv`` and ``trees.csv``, the preview, and the first frame."""
+    spec = main.spec
     writer = None
     if annotate:
-        writer = PreviewWriter(out / "annotated.mp4", frame_wh=(info.width, info.height),
-                               fps=spec.n_frames / spec.clip_s, threads=cfg.threads)
-    seg_rows, tree_rows = [], []
-    timer = StageTimer()
-    segments_iter = iter_segments(video, spec)
+        writer = PreviewWriter(out / "annotated.mp4", frame_wh=frame_wh, fps=spec.n_frames / spec.clip_s,
+                               threads=cfg.threads)
+    seg_rows: list[dict] = []
+    tree_rows: list[dict] = []
+    first_frame = None
     try:
-        while True:
-            with timer("decode"):
-                seg = next(segments_iter, None)
-            if seg is None:
-                break
-            with timer("detect"):
-                dets = detect_segment(det, seg, cfg.detect_every)
-            est = estimate_segment(seg, dets, main.net, spec=spec, norm=norm, cfg=cfg, moving=moving, timer=timer)
+        for seg, ests in iter_estimates(video, det, {"main": main}, cfg, crowns=crowns,
+                                        moving={"main": moving} if moving is not None else None, timer=timer):
+            est = ests["main"]
+            if first_frame is None:
+                first_frame = seg.bgr[0]
             row, trees = _rows(est, start)
             seg_rows.append(row)
             tree_rows.extend(trees)
@@ -133,36 +175,37 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
             writer.close()
     if not seg_rows:
         raise VideoError(f"{video} holds no complete {spec.clip_s} s segment")
-    segments = pd.DataFrame(seg_rows)
-    trees = pd.DataFrame(tree_rows, columns=["segment", "t_start_utc", "track_id", "x1", "y1", "x2", "y2",
-                                             "confidence", "wind_kmh", "used", "camera", "frames_seen"])
-    metrics = None
-    columns = ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]
-    if station:
-        segments, metrics = _with_station(segments, station, start, spec.clip_s, lst_offset_h)
-        columns.append("station_wind_kmh")
-    write_text_atomic(out / "segments.csv", segments[columns].to_csv(index=False, lineterminator="\n"))
-    write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
+    return seg_rows, tree_rows, first_frame
+
+
+def _crown_doc(video: Path, crowns: Crowns, clip_s: float, frame_wh: tuple[int, int]) -> dict:
+    """``crowns.json``: the crowns read (given, or the first still window's map) and every
+    window's map; ``route`` says how crowns were found (given, map, sort)."""
+    maps, route = crowns.maps, crowns.route
+    shown = next((k for k, m in enumerate(maps) if m.still and len(m)), 0)
+    return {"video": str(video), "frame_wh": list(frame_wh), "route": route, "window": shown,
+            "crowns": [c.to_dict() for c in maps[shown].crowns] if maps else [],
+            "windows": [m.to_dict(clip_s) for m in maps]}
+
+
+def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: str | Path, cfg: EstimateConfig,
+          spec, trees: pd.DataFrame, crown_doc: dict) -> dict:
+    from windcam.models.shipped import MOTION_ASSETS
+
     moving_path = moving.path if moving is not None else None
-    meta = {"video": str(video), "model": str(model), "moving_model": moving_path and str(moving_path),
+    meta = {"video": str(video), "model": str(main.path), "moving_model": moving_path and str(moving_path),
             "detector": str(detector), "fusion": cfg.fusion,
             "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
-            "moving_share": moving_share(trees), "shipped_model": Path(model).resolve().parent == MOTION_ASSETS}
+            "crowns_route": crown_doc["route"], "crowns": len(crown_doc["crowns"]),
+            "crown_min_share": cfg.crowns.min_share, "crown_window_s": cfg.crowns.window_s,
+            "moving_share": moving_share(trees),
+            "shipped_model": Path(str(main.path)).resolve().parent == MOTION_ASSETS}
     if meta["moving_share"] > 0 and meta["shipped_model"] and moving_path is None:
         logger.warning("%s: %.0f%% of the trees read were seen from a moving camera; the shipped motion model "
                        "reads those far too high; --moving-model default-moving reads them (docs/results.md, "
                        "'The vehicle')", video,
                        100 * meta["moving_share"])
-    by_segment: dict[int, list[dict]] = {}
-    for t in tree_rows:
-        by_segment.setdefault(t["segment"], []).append(t)
-    write_json_atomic(out / "segments.json", _finite({
-        **meta, "metrics": metrics,
-        "segments": [{**r, "trees": by_segment.get(r["segment"], [])} for r in segments.to_dict("records")]}))
-    with timer("write"):
-        _report(out, meta, segments, trees, metrics)
-    logger.info("stage seconds: %s", {k: round(v, 2) for k, v in timer.seconds.items()})
-    return EstimateResult(video, out, segments, trees, dict(timer.seconds), metrics)
+    return meta
 
 
 def estimate_videos(videos: list[str | Path], out: str | Path, *, workers: int | None = None,
@@ -215,12 +258,16 @@ def _with_station(segments: pd.DataFrame, station: list[str], start: pd.Timestam
                       "baseline_note": "baseline = the station's own mean over these segments"}
 
 
-def _report(out: Path, meta: dict, segments: pd.DataFrame, trees: pd.DataFrame, metrics: dict | None) -> None:
-    from windcam.estimate.report import plot_series, render_estimate_report
+def _report(out: Path, meta: dict, segments: pd.DataFrame, trees: pd.DataFrame, metrics: dict | None,
+            crown_doc: dict, frame: np.ndarray | None) -> None:
+    from windcam.estimate.report import draw_crown_map, plot_series, render_estimate_report
     from windcam.evaluate.plots import plot_scatter
 
     figures = [plot_series(segments.assign(clip_s=meta["clip_s"]), trees, out / "series.png",
                            title=f"{Path(meta['video']).name}: fused wind per segment")]
+    if frame is not None and crown_doc["crowns"]:
+        figures.insert(0, draw_crown_map(frame, crown_doc["crowns"], out / "crowns.png",
+                                                  c_min=meta["c_min"]))
     if metrics is not None:
         ok = np.isfinite(segments["station_wind_kmh"]) & np.isfinite(segments["wind_kmh"])
         figures.append(plot_scatter(segments.loc[ok, "station_wind_kmh"].to_numpy(),

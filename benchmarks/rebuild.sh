@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Rebuild one shipped model from a clean checkout, install it under src/windcam/assets and
+# record its provenance (benchmarks/provenance.py: commit, command, recipe, data digest, sha256).
+#   bash benchmarks/rebuild.sh detector OUT_DIR   (~1.5 h on 2 cores)  tree-yolov8n.{pt,onnx}
+#   bash benchmarks/rebuild.sh motion OUT_DIR     (~1 h)    motion-cnn and motion-cnn-grey .{safetensors,onnx}
+#   bash benchmarks/rebuild.sh moving OUT_DIR     (~1.7 h)  motion-cnn-moving.{safetensors,onnx}
+# Steps already done in OUT_DIR are skipped.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+assets="$here/../src/windcam/assets"
+name="${1:?usage: rebuild.sh detector|motion|moving OUT_DIR}"
+out="$(mkdir -p "${2:?usage: rebuild.sh detector|motion|moving OUT_DIR}" && cd "$2" && pwd)"
+py="${PYTHON:-python}"
+case "$name" in
+  detector)
+    bash "$here/detector/run.sh" "$out"
+    cp "$out/run/weights/best.pt" "$assets/detector/tree-yolov8n.pt"
+    cp "$out/run/weights/best.onnx" "$assets/detector/tree-yolov8n.onnx" ;;
+  motion)
+    bash "$here/motion/run.sh" "$out"
+    for m in motion-cnn motion-cnn-grey; do
+      cp "$out/run_$m/best.safetensors" "$assets/motion/$m.safetensors"
+      cp "$out/run_$m/best.onnx" "$assets/motion/$m.onnx"
+    done ;;
+  moving)
+    bash "$here/motion/run_moving.sh" "$out" tracks
+    cp "$out/run/best.safetensors" "$assets/motion/motion-cnn-moving.safetensors"
+    cp "$out/run/best.onnx" "$assets/motion/motion-cnn-moving.onnx" ;;
+  *) echo "rebuild.sh: the model is detector, motion or moving, not '$name'" >&2; exit 2 ;;
+esac
+"$py" "$here/provenance.py" "$name" "$out"

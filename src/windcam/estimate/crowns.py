@@ -1,0 +1,323 @@
+"""The crown map of a still camera: crowns found once, from evidence gathered over many frames.
+
+A fixed camera's trees do not move, so the seed's per-segment rule (SORT over 20 frames,
+detections at ≥ 0.35, tracks kept through 75 % of the segment) throws away what the rest of
+the video knows: a crown the detector sees at 0.3 in every frame for a minute is a crown.
+Here detections down to a low ``floor`` are gathered over a *window* of the video (~30 s,
+cut where the view changes), linked over time by IoU with each crown's mean box
+(:func:`cluster_detections`, SORT's :func:`~windcam.track.sort.associate`), and a crown is
+kept where it is found in ``min_share`` of the window's surveyed frames. Every segment of
+the window then reads those crowns, each in its median box.
+
+**A crown's confidence** (what ``c_min`` compares and the fusion weighs) combines its
+per-frame confidences ``c_k`` over the window's ``n`` surveyed frames (``c_k`` = 0 where it
+was not found) as independent evidence, scaled to the share of frames a crown must fill::
+
+    c = 1 − Π_k (1 − c_k) ^ (1 / (evidence_share · n))
+
+A crown seen at confidence ``p`` in every frame reads ``1 − (1 − p)^(1/evidence_share)``
+(``evidence_share`` 0.5: 0.35 → 0.58, 0.6 → 0.84); one seen in half the frames at ``p``
+reads ``p``. The value does not grow with the window's length, only with how steadily and
+how confidently the crown is seen (:func:`crown_confidence`).
+
+Crowns can also be given (:func:`given_crowns`: boxes, a ``crowns.json`` or the MOT
+detections of ``windcam detector run``); given boxes have confidence 1.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from windcam.detect.boxes import iou_matrix, nms
+from windcam.detect.detections import Detections
+from windcam.errors import ConfigError
+from windcam.estimate.config import CrownMapConfig
+from windcam.estimate.segments import TreeTrack
+from windcam.track.sort import associate
+
+__all__ = ["Crown", "CrownMap", "carry_ids", "cluster_detections", "crown_confidence", "crown_map", "given_crowns",
+           "parse_boxes", "thumbnail", "view_cuts", "window_bounds"]
+
+#: Thumbnail size (w, h) for telling a change of view.
+THUMB_WH = (32, 24)
+
+
+@dataclass(frozen=True)
+class Crown:
+    """One crown of a map: its id, box (x1, y1, x2, y2; px of the frame), confidence in
+    [0, 1], the share of surveyed frames it was found in, and where it came from
+    (``detected``, ``given``)."""
+
+    crown_id: int
+    xyxy: tuple[float, float, float, float]
+    confidence: float
+    share: float = 1.0
+    source: str = "detected"
+
+    def to_dict(self) -> dict:
+        return {"crown_id": self.crown_id, "xyxy": [round(float(v), 1) for v in self.xyxy],
+                "confidence": round(self.confidence, 4), "share": round(self.share, 4), "source": self.source}
+
+
+@dataclass(frozen=True)
+class CrownMap:
+    """The crowns of one window of a video: segments ``first_segment`` … ``last_segment``
+    (inclusive), ``surveyed`` frames gathered, and whether the window reads its crowns from
+    the map (``still``; a window whose detections move is read by per-segment SORT)."""
+
+    crowns: tuple[Crown, ...]
+    frame_wh: tuple[int, int]
+    first_segment: int = 0
+    last_segment: int = 2**31 - 1
+    surveyed: int = 0
+    still: bool = True
+    held_share: float = 1.0  # share of the window's confident detections on its crowns
+    extras: dict = field(default_factory=dict, compare=False)
+
+    def __len__(self) -> int:
+        return len(self.crowns)
+
+    def covers(self, segment: int) -> bool:
+        return self.first_segment <= segment <= self.last_segment
+
+    def tracks(self, n_frames: int) -> list[TreeTrack]:
+        """Each crown as a track seen in all ``n_frames`` sampled frames of a segment, at its
+        box and with its map confidence."""
+        frames = np.arange(n_frames)
+        return [TreeTrack(c.crown_id, frames, np.repeat(np.asarray(c.xyxy, np.float64)[None], n_frames, axis=0),
+                          np.full(n_frames, c.confidence)) for c in self.crowns]
+
+    def to_dict(self, clip_s: float | None = None) -> dict:
+        out = {"first_segment": self.first_segment, "last_segment": self.last_segment, "surveyed": self.surveyed,
+               "still": self.still, "held_share": round(self.held_share, 4),
+               "crowns": [c.to_dict() for c in self.crowns]}
+        if clip_s is not None:
+            out = {"t_start_s": round(self.first_segment * clip_s, 4),
+                   "t_end_s": round((self.last_segment + 1) * clip_s, 4), **out}
+        return out
+
+
+def crown_confidence(confidence: np.ndarray, *, evidence_share: float) -> float:
+    """A crown's confidence from its per-frame confidences (n,) over a window's surveyed
+    frames (0 where it was not found): ``1 − Π(1 − c_k)^(1 / (evidence_share · n))``."""
+    c = np.clip(np.asarray(confidence, np.float64), 0.0, 1.0 - 1e-9)
+    if c.size == 0:
+        return 0.0
+    return float(-math.expm1(np.log1p(-c).sum() / (evidence_share * c.size)))
+
+
+def cluster_detections(dets: Sequence[Detections], *, match_iou: float
+                       ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Detections of consecutive frames linked into crowns: a detection joins the crown whose
+    mean box it overlaps most (IoU ≥ ``match_iou``, one detection per crown and frame, the
+    Hungarian method where needed); the others start crowns. Returns per crown its frames
+    (k,), boxes (k, 4) and confidences (k,), in order of first appearance."""
+    frames: list[list[int]] = []
+    boxes: list[list[np.ndarray]] = []
+    confs: list[list[float]] = []
+    sums = np.zeros((0, 4))
+    for k, d in enumerate(dets):
+        xyxy = d.xyxy.astype(np.float64)
+        counts = np.array([len(f) for f in frames], np.float64).reshape(-1, 1)
+        matches, new, _ = associate(xyxy, sums / np.maximum(counts, 1), match_iou)
+        for i, j in matches:
+            frames[j].append(k)
+            boxes[j].append(xyxy[i])
+            confs[j].append(float(d.confidence[i]))
+        for i in new:
+            frames.append([k])
+            boxes.append([xyxy[i]])
+            confs.append([float(d.confidence[i])])
+        sums = np.array([np.sum(b, axis=0) for b in boxes]).reshape(-1, 4)
+    return [(np.array(f), np.array(b), np.array(c)) for f, b, c in zip(frames, boxes, confs, strict=True)]
+
+
+def crown_map(dets: Sequence[Detections], *, frame_wh: tuple[int, int], cfg: CrownMapConfig, nms_iou: float,
+              conf_threshold: float, first_segment: int = 0, last_segment: int = 2**31 - 1) -> CrownMap:
+    """The crowns of one window from its surveyed frames' detections (one
+    :class:`Detections` per frame, down to the floor).
+
+    A crown found in at least ``cfg.min_share`` of the frames is kept, in its median box,
+    with :func:`crown_confidence`; crowns overlapping a more confident one by more than
+    ``nms_iou`` are dropped (the detector's alternative boxes for the same tree). The map
+    is ``still`` when its crowns hold ``cfg.still_share`` of the detections at or above
+    ``conf_threshold`` (a moving camera's crowns cross the frame and join no crown for long).
+    Ids run 1… from left to right.
+    """
+    n = len(dets)
+    kept_boxes, kept_conf, kept_share = [], [], []
+    for frames, boxes, confs in cluster_detections(dets, match_iou=cfg.match_iou):
+        share = len(frames) / max(n, 1)
+        if share < cfg.min_share:
+            continue
+        per_frame = np.zeros(n)
+        per_frame[frames] = confs
+        kept_boxes.append(np.median(boxes, axis=0))
+        kept_conf.append(crown_confidence(per_frame, evidence_share=cfg.evidence_share))
+        kept_share.append(share)
+    xyxy = np.array(kept_boxes, np.float64).reshape(-1, 4)
+    keep = nms(xyxy, np.array(kept_conf), iou_threshold=nms_iou, score_threshold=0.0) if len(xyxy) else []
+    keep = sorted(keep, key=lambda i: (xyxy[i, 0] + xyxy[i, 2], xyxy[i, 1]))
+    crowns = tuple(Crown(k + 1, tuple(float(v) for v in xyxy[i]), kept_conf[i], kept_share[i])  # type: ignore[arg-type]
+                   for k, i in enumerate(keep))
+    held = _held_share(dets, xyxy[keep] if len(keep) else np.zeros((0, 4)), conf_threshold, cfg.match_iou)
+    return CrownMap(crowns, frame_wh, first_segment, last_segment, n, bool(crowns) and held >= cfg.still_share,
+                    held)
+
+
+def _held_share(dets: Sequence[Detections], crowns_xyxy: np.ndarray, conf_threshold: float,
+                match_iou: float) -> float:
+    """Share of the detections at or above ``conf_threshold`` that overlap a crown by ``match_iou``."""
+    confident = [d.xyxy[d.confidence >= conf_threshold].astype(np.float64) for d in dets]
+    total = sum(len(b) for b in confident)
+    if total == 0:
+        return 1.0 if len(crowns_xyxy) else 0.0
+    if len(crowns_xyxy) == 0:
+        return 0.0
+    held = sum(int((iou_matrix(b, crowns_xyxy).max(axis=1) >= match_iou).sum()) for b in confident if len(b))
+    return held / total
+
+
+def carry_ids(previous: CrownMap | None, current: CrownMap, *, match_iou: float, next_id: int) -> CrownMap:
+    """``current`` with the ids of ``previous``'s crowns it overlaps (IoU ≥ ``match_iou``),
+    so a tree keeps its id from window to window; new crowns get ids from ``next_id`` on."""
+    if previous is None or not len(previous) or not len(current):
+        ids = list(range(next_id, next_id + len(current))) if previous is not None else [c.crown_id for c in
+                                                                                          current.crowns]
+    else:
+        a = np.array([c.xyxy for c in current.crowns], np.float64)
+        b = np.array([c.xyxy for c in previous.crowns], np.float64)
+        matches, _, _ = associate(a, b, match_iou)
+        found = {int(i): previous.crowns[int(j)].crown_id for i, j in matches}
+        ids, nxt = [], next_id
+        for i in range(len(current)):
+            if i in found:
+                ids.append(found[i])
+            else:
+                ids.append(nxt)
+                nxt += 1
+    return replace(current, crowns=tuple(replace(c, crown_id=i) for c, i in zip(current.crowns, ids, strict=True)))
+
+
+def thumbnail(grey: np.ndarray) -> np.ndarray:
+    """A frame's luma as a 32×24 float32 thumbnail (for :func:`view_cuts`)."""
+    return cv2.resize(grey, THUMB_WH, interpolation=cv2.INTER_AREA).astype(np.float32)
+
+
+def view_cuts(thumbs: Sequence[np.ndarray], *, min_corr: float) -> np.ndarray:
+    """(n − 1,) bool: the view changes between thumbnails k and k + 1 (their Pearson
+    correlation is below ``min_corr``; a flat thumbnail correlates with nothing, so two
+    flat ones in a row — a covered lens — are no change)."""
+    if len(thumbs) < 2:
+        return np.zeros(0, bool)
+    flat = np.stack([t.ravel() for t in thumbs]).astype(np.float64)
+    flat -= flat.mean(axis=1, keepdims=True)
+    norm = np.linalg.norm(flat, axis=1)
+    valid = norm > 1e-6 * flat.shape[1]
+    unit = flat / np.where(valid, norm, 1.0)[:, None]
+    corr = (unit[:-1] * unit[1:]).sum(axis=1)
+    return (corr < min_corr) & valid[:-1] & valid[1:]
+
+
+def window_bounds(n_segments: int, *, per_window: int, cut_after: Sequence[int] = ()) -> list[tuple[int, int]]:
+    """Segments 0 … n − 1 as windows ``(first, last)`` (inclusive) of about ``per_window``
+    segments, a new one after each segment in ``cut_after``; a stretch between cuts is
+    split into equal windows of at most ``per_window`` (at least one)."""
+    bounds: list[tuple[int, int]] = []
+    starts = [0] + sorted({c + 1 for c in cut_after if 0 <= c < n_segments - 1})
+    ends = [s - 1 for s in starts[1:]] + [n_segments - 1]
+    for lo, hi in zip(starts, ends, strict=True):
+        length = hi - lo + 1
+        parts = max(1, round(length / max(per_window, 1)))
+        edges = np.linspace(lo, hi + 1, parts + 1).round().astype(int)
+        bounds.extend((int(a), int(b) - 1) for a, b in zip(edges[:-1], edges[1:], strict=True) if b > a)
+    return bounds
+
+
+def parse_boxes(text: str) -> list[tuple[float, float, float, float]]:
+    """``x1,y1,x2,y2[;x1,y1,x2,y2…]`` as boxes, px (one clear :class:`ConfigError` otherwise)."""
+    boxes = []
+    for part in (p.strip() for p in text.split(";")):
+        if not part:
+            continue
+        try:
+            values = [float(v) for v in part.split(",")]
+        except ValueError:
+            values = []
+        if len(values) != 4 or not all(math.isfinite(v) for v in values):
+            raise ConfigError(f"--crowns: {part!r} is not a box; expected x1,y1,x2,y2 in pixels "
+                              "(several separated by ';'), or a crowns.json / detections.txt file")
+        x1, y1, x2, y2 = values
+        if x2 <= x1 or y2 <= y1:
+            raise ConfigError(f"--crowns: box {part!r} needs x2 > x1 and y2 > y1")
+        boxes.append((x1, y1, x2, y2))
+    if not boxes:
+        raise ConfigError(f"--crowns {text!r}: no box given")
+    return boxes
+
+
+def given_crowns(spec: str | Path, *, frame_wh: tuple[int, int], cfg: CrownMapConfig, nms_iou: float,
+                 conf_threshold: float) -> CrownMap:
+    """The user's crowns for a whole video: boxes ``x1,y1,x2,y2[;…]``, a ``crowns.json``
+    written by ``windcam estimate`` (its ``crowns``), or the MOT ``detections.txt`` of
+    ``windcam detector run`` (voted into a map as detections are, :func:`crown_map`).
+    Boxes are clipped to the frame; one wholly outside it is an error."""
+    path = Path(str(spec))
+    if path.suffix.lower() in (".json", ".txt", ".csv") or path.is_file():
+        if not path.is_file():
+            raise ConfigError(f"--crowns: {path} does not exist")
+        if path.suffix.lower() == ".json":
+            boxes = _json_boxes(path)
+        else:
+            return _mot_map(path, frame_wh=frame_wh, cfg=cfg, nms_iou=nms_iou, conf_threshold=conf_threshold)
+    else:
+        boxes = parse_boxes(str(spec))
+    w, h = frame_wh
+    crowns = []
+    for k, (x1, y1, x2, y2) in enumerate(boxes, 1):
+        box = (max(0.0, x1), max(0.0, y1), min(float(w), x2), min(float(h), y2))
+        if box[2] - box[0] < 2 or box[3] - box[1] < 2:
+            raise ConfigError(f"--crowns: box {x1:g},{y1:g},{x2:g},{y2:g} lies outside the {w}×{h} frame")
+        crowns.append(Crown(k, box, 1.0, 1.0, "given"))
+    return CrownMap(tuple(crowns), frame_wh)
+
+
+def _json_boxes(path: Path) -> list[tuple[float, float, float, float]]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        boxes = [tuple(float(v) for v in c["xyxy"]) for c in data["crowns"]]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ConfigError(f"--crowns {path}: expected a crowns.json of windcam estimate, with "
+                          f"'crowns': [{{'xyxy': [x1, y1, x2, y2]}}, …] ({exc})") from None
+    bad = [b for b in boxes if len(b) != 4 or b[2] <= b[0] or b[3] <= b[1]]
+    if bad or not boxes:
+        raise ConfigError(f"--crowns {path}: {'no crown' if not boxes else f'box {bad[0]} is not x1,y1,x2,y2'}")
+    return boxes  # type: ignore[return-value]
+
+
+def _mot_map(path: Path, *, frame_wh: tuple[int, int], cfg: CrownMapConfig, nms_iou: float,
+             conf_threshold: float) -> CrownMap:
+    from windcam.track.mot import iter_frames, read_mot
+
+    try:
+        rows = read_mot(path)
+    except Exception as exc:  # TrackError: the same message, as a config problem of --crowns
+        raise ConfigError(f"--crowns {exc}") from None
+    present = np.unique(rows[:, 0].astype(int))
+    step = int(np.gcd.reduce(np.diff(present))) if len(present) > 1 else 1  # detector run --every N
+    try:
+        dets = [Detections(xyxy, conf) for f, xyxy, conf in iter_frames(rows) if (f - present[0]) % step == 0
+                and f >= present[0]]
+    except ValueError as exc:  # NaN or negative sizes
+        raise ConfigError(f"--crowns {path}: {exc}") from None
+    found = crown_map(dets, frame_wh=frame_wh, cfg=cfg, nms_iou=nms_iou, conf_threshold=conf_threshold)
+    if not len(found):
+        raise ConfigError(f"--crowns {path}: no crown is found in {cfg.min_share:.0%} of its {len(dets)} frames")
+    return replace(found, crowns=tuple(replace(c, source="given") for c in found.crowns), still=True)

@@ -1,0 +1,131 @@
+"""One video's segments through the estimate, without writing anything: the code path that
+``windcam estimate``, the phase2 benchmark and every other reader of a video share, so
+they find and cut crowns the same way.
+
+:func:`open_crowns` decides where crowns come from (given boxes, a crown map gathered by a
+first pass over the video, or per-segment SORT); :func:`iter_estimates` then reads every
+segment with one or more motion models.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from windcam.detect import open_detector
+from windcam.detect.detections import Detections
+from windcam.estimate.config import EstimateConfig
+from windcam.estimate.crowns import CrownMap, given_crowns
+from windcam.estimate.run import (
+    TRY,
+    MotionModel,
+    SegmentEstimate,
+    StageTimer,
+    detect_segment,
+    estimate_segment,
+    estimate_tracks,
+)
+from windcam.estimate.segments import Segment, iter_segments
+from windcam.estimate.survey import Survey, survey_video
+
+__all__ = ["Crowns", "iter_estimates", "open_crowns", "open_estimate_detector", "uses_crown_map"]
+
+
+def uses_crown_map(cfg: EstimateConfig) -> bool:
+    """Whether crowns come from a crown map (crown mode ``map`` and a camera that is not ``moving``)."""
+    return cfg.crowns.mode == "map" and cfg.camera != "moving"
+
+
+def open_estimate_detector(detector: str | Path, *, backend: str = "auto", cfg: EstimateConfig,
+                           surveying: bool | None = None) -> Any:
+    """The estimate's detector: down to the crown map's floor when a map is gathered
+    (``surveying``, default :func:`uses_crown_map`), at ``conf_threshold`` otherwise."""
+    surveying = uses_crown_map(cfg) if surveying is None else surveying
+    det_cfg = cfg.detect
+    if surveying:
+        det_cfg = det_cfg.model_copy(update={"conf_threshold": min(cfg.crowns.floor, det_cfg.conf_threshold)})
+    return open_detector(detector, backend=backend, cfg=det_cfg)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Crowns:
+    """Where one video's crowns come from: ``given`` (the user's, every segment), a
+    ``survey`` (crown maps per window), or neither (per-segment SORT)."""
+
+    given: CrownMap | None = None
+    survey: Survey | None = None
+
+    @property
+    def route(self) -> str:
+        return "given" if self.given is not None else ("map" if self.survey is not None else "sort")
+
+    @property
+    def maps(self) -> list[CrownMap]:
+        return [self.given] if self.given is not None else (self.survey.maps if self.survey is not None else [])
+
+    def map_of(self, segment: int) -> CrownMap | None:
+        if self.given is not None:
+            return self.given
+        return self.survey.map_of(segment) if self.survey is not None else None
+
+
+def open_crowns(video: str | Path, spec, detector: Any, cfg: EstimateConfig, *, given: str | Path | None = None,
+                frame_wh: tuple[int, int], tick: Callable[[int], None] | None = None) -> Crowns:
+    """The crowns of ``video``: the ``given`` ones (see :func:`~windcam.estimate.crowns.given_crowns`),
+    else a crown map surveyed with ``detector`` (opened by :func:`open_estimate_detector`)
+    when :func:`uses_crown_map`, else none (SORT)."""
+    if given is not None:
+        return Crowns(given=given_crowns(given, frame_wh=frame_wh, cfg=cfg.crowns, nms_iou=cfg.detect.iou_threshold,
+                                         conf_threshold=cfg.detect.conf_threshold))
+    if uses_crown_map(cfg):
+        return Crowns(survey=survey_video(video, spec, detector, cfg, tick=tick))
+    return Crowns()
+
+
+def iter_estimates(video: str | Path, detector: Any, models: dict[str, MotionModel], cfg: EstimateConfig, *,
+                   crowns: Crowns, moving: dict[str, MotionModel] | None = None,
+                   timer: StageTimer | None = None) -> Iterator[tuple[Segment, dict[str, SegmentEstimate]]]:
+    """Every segment of ``video`` with each model's estimate (same crowns, same windows):
+    from the segment's crown map when the camera is fixed or its window is still,
+    otherwise by SORT over its detections (the survey's where it has them)."""
+    timer = timer or StageTimer()
+    first = next(iter(models.values()))
+    moving = moving or {}
+    segments = iter_segments(video, first.spec)
+    while True:
+        with timer("decode"):
+            seg = next(segments, None)
+        if seg is None:
+            return
+        m = crowns.map_of(seg.index)
+        if m is not None and (m.still or cfg.camera == "fixed" or crowns.given is not None):
+            out = {}
+            for key, model in models.items():
+                est = estimate_tracks(seg, m.tracks(len(seg.grey)), model.net, spec=model.spec, norm=model.norm,
+                                      cfg=cfg, moving=moving.get(key), camera="fixed", timer=timer)
+                if not len(m):
+                    est = replace(est, reason=f"no crown found in {cfg.crowns.min_share:.0%} of the frames of its "
+                                              f"{cfg.crowns.window_s:g} s window; {TRY}")
+                out[key] = est
+            yield seg, out
+            continue
+        with timer("detect"):
+            dets = sort_detections(detector, seg, crowns.survey, cfg)
+        yield seg, {key: estimate_segment(seg, dets, model.net, spec=model.spec, norm=model.norm, cfg=cfg,
+                                          moving=moving.get(key), timer=timer) for key, model in models.items()}
+
+
+def sort_detections(detector: Any, seg: Segment, survey: Survey | None, cfg: EstimateConfig) -> list[Detections]:
+    """A segment's detections at ``conf_threshold`` for SORT: the survey's floor detections
+    where it has them (the same boxes above the threshold, as NMS never lets a weaker box
+    suppress a stronger one), the detector's on the other frames."""
+    if survey is None:
+        return detect_segment(detector, seg, cfg.detect_every)
+    known = survey.detections.get(seg.index, [None] * len(seg.bgr))
+    missing = [k for k, d in enumerate(known) if d is None]
+    found = dict(zip(missing, detector.detect([seg.bgr[k] for k in missing]) if missing else [], strict=True))
+    thr = cfg.detect.conf_threshold
+    return [d[d.confidence >= thr] for d in (known[k] if known[k] is not None else found[k]
+                                             for k in range(len(seg.bgr)))]

@@ -1,0 +1,81 @@
+"""The estimate's first pass over a video: detections gathered for the crown maps.
+
+Every ``survey_every``-th sampled frame of every segment (the motion model's own sampling)
+is run through the detector down to the map's ``floor``; the video is cut into windows of
+``window_s`` (and where the view changes, :func:`~windcam.estimate.crowns.view_cuts`), and
+each window gets its :func:`~windcam.estimate.crowns.crown_map`. Only detections,
+thumbnails and one frame per window (for the report) are kept, so memory does not grow
+with the frames' size. The detections are kept too: a window whose crowns move (a moving
+camera) is read by per-segment SORT, which reuses them on the frames they cover.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from windcam.clips.spec import ClipSpec
+from windcam.detect.detections import Detections
+from windcam.estimate.config import EstimateConfig
+from windcam.estimate.crowns import CrownMap, carry_ids, crown_map, thumbnail, view_cuts, window_bounds
+from windcam.estimate.segments import iter_segments
+
+__all__ = ["Survey", "survey_video"]
+
+
+@dataclass(frozen=True)
+class Survey:
+    """The first pass: one crown map per window (in order, covering every segment), the
+    floor detections of each segment's surveyed frames (``None`` on the frames not
+    surveyed), and the first surveyed frame (BGR) of each window."""
+
+    maps: list[CrownMap]
+    detections: dict[int, list[Detections | None]]
+    first_frames: list[np.ndarray] = field(default_factory=list)
+
+    def map_of(self, segment: int) -> CrownMap | None:
+        return next((m for m in self.maps if m.covers(segment)), None)
+
+
+def survey_video(video: str | Path, spec: ClipSpec, detector, cfg: EstimateConfig,
+                 tick: Callable[[int], None] | None = None) -> Survey:
+    """Gather the crown maps of ``video`` (``spec``: the segments' spec) with ``detector``
+    (opened at ``cfg.crowns.floor``); ``tick(done)`` after each segment."""
+    every = cfg.crowns.survey_every
+    detections: dict[int, list[Detections | None]] = {}
+    thumbs: list[np.ndarray] = []
+    owner: list[int] = []  # segment of each surveyed frame
+    first: dict[int, np.ndarray] = {}
+    frame_wh = (0, 0)
+    for seg in iter_segments(video, spec):
+        picks = list(range(0, len(seg.bgr), every))
+        found = detector.detect([seg.bgr[k] for k in picks])
+        per_frame: list[Detections | None] = [None] * len(seg.bgr)
+        for k, d in zip(picks, found, strict=True):
+            per_frame[k] = d
+            thumbs.append(thumbnail(seg.grey[k]))
+            owner.append(seg.index)
+        detections[seg.index] = per_frame
+        first[seg.index] = seg.bgr[0]
+        frame_wh = seg.frame_wh
+        if tick is not None:
+            tick(len(detections))
+    if not detections:
+        return Survey([], {})
+    cuts = np.flatnonzero(view_cuts(thumbs, min_corr=cfg.crowns.cut_corr))
+    cut_after = sorted({owner[c] for c in cuts})  # a cut inside a segment leaves it to the view before
+    per_window = max(1, round(cfg.crowns.window_s / spec.clip_s))
+    maps: list[CrownMap] = []
+    previous, next_id = None, 1
+    for lo, hi in window_bounds(len(detections), per_window=per_window, cut_after=cut_after):
+        dets = [d for s in range(lo, hi + 1) for d in detections[s] if d is not None]
+        m = crown_map(dets, frame_wh=frame_wh, cfg=cfg.crowns, nms_iou=cfg.detect.iou_threshold,
+                      conf_threshold=cfg.detect.conf_threshold, first_segment=lo, last_segment=hi)
+        m = carry_ids(previous, m, match_iou=cfg.crowns.match_iou, next_id=next_id)
+        next_id = max([next_id - 1, *(c.crown_id for c in m.crowns)]) + 1
+        maps.append(m)
+        previous = m if len(m) else previous
+    return Survey(maps, detections, [first[m.first_segment] for m in maps])

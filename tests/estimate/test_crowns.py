@@ -1,0 +1,170 @@
+"""The crown map of a still camera: crowns voted from detections over a window of frames."""
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from windcam.detect.boxes import iou_matrix
+from windcam.detect.detections import Detections
+from windcam.errors import ConfigError
+from windcam.estimate.config import CrownMapConfig
+from windcam.estimate.crowns import (
+    Crown,
+    CrownMap,
+    carry_ids,
+    crown_confidence,
+    crown_map,
+    given_crowns,
+    parse_boxes,
+    view_cuts,
+    window_bounds,
+)
+
+CFG = CrownMapConfig()
+TRUTH = np.array([[20, 30, 120, 150], [200, 40, 300, 160], [400, 60, 470, 170]], float)
+
+
+def _frames(rng, n, presence, conf, *, jitter=3.0, false_per_frame=2):
+    """n frames of detections of the TRUTH crowns, each found with probability presence[i]
+    at confidence conf[i] ± 0.05, boxes jittered by ``jitter`` px, plus random false boxes."""
+    out = []
+    for _ in range(n):
+        boxes, confs = [], []
+        for box, p, c in zip(TRUTH, presence, conf, strict=True):
+            if rng.random() < p:
+                boxes.append(box + rng.normal(0, jitter, 4))
+                confs.append(np.clip(c + rng.normal(0, 0.05), 0.05, 0.99))
+        for _ in range(false_per_frame):
+            x, y = rng.uniform(0, 560), rng.uniform(0, 300)
+            boxes.append([x, y, x + rng.uniform(10, 60), y + rng.uniform(10, 60)])
+            confs.append(rng.uniform(0.05, 0.3))
+        b = np.array(boxes, float).reshape(-1, 4)
+        b[:, 2:] = np.maximum(b[:, 2:], b[:, :2] + 1)
+        out.append(Detections(b, confs))
+    return out
+
+
+def test_confidence_of_a_steady_crown_and_its_independence_of_the_window_length():
+    for p in (0.2, 0.35, 0.6, 0.9):
+        for n in (10, 40, 400):
+            assert crown_confidence(np.full(n, p), evidence_share=0.5) == pytest.approx(1 - (1 - p) ** 2)
+    half = np.r_[np.full(50, 0.4), np.zeros(50)]
+    assert crown_confidence(half, evidence_share=0.5) == pytest.approx(0.4)
+    assert crown_confidence(np.zeros(30), evidence_share=0.5) == 0.0
+    # more steady evidence never lowers it
+    assert crown_confidence(np.full(20, 0.3), evidence_share=0.5) > crown_confidence(
+        np.r_[np.full(10, 0.3), np.zeros(10)], evidence_share=0.5)
+
+
+def test_steady_crowns_are_kept_in_their_boxes_and_the_rest_dropped():
+    rng = np.random.default_rng(4)
+    dets = _frames(rng, 60, presence=(0.95, 0.8, 0.3), conf=(0.7, 0.3, 0.8))
+    m = crown_map(dets, frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    assert len(m) == 2 and m.still and m.surveyed == 60
+    boxes = np.array([c.xyxy for c in m.crowns])
+    assert (np.diag(iou_matrix(boxes, TRUTH[:2])) > 0.9).all()
+    assert [c.crown_id for c in m.crowns] == [1, 2]  # left to right
+    first, second = m.crowns
+    assert first.share == pytest.approx(0.95, abs=0.08) and second.share == pytest.approx(0.8, abs=0.12)
+    assert first.confidence > 0.85  # seen at 0.7 in nearly every frame
+    assert 0.35 < second.confidence < 0.6  # 0.3 in four frames of five: below the seed's threshold, kept here
+    # a larger share keeps only the steadiest
+    strict = crown_map(dets, frame_wh=(640, 360), cfg=CrownMapConfig(min_share=0.8), nms_iou=0.5,
+                       conf_threshold=0.35)
+    assert len(strict) == 1
+
+
+def test_the_detectors_alternative_boxes_for_one_crown_give_one_crown():
+    rng = np.random.default_rng(5)
+    inner = TRUTH[0] + np.array([5, 5, -8, -10])  # IoU with the whole crown ≈ 0.8
+    dets = [Detections(np.stack([TRUTH[0] + rng.normal(0, 2, 4), inner + rng.normal(0, 2, 4)]), [0.6, 0.4])
+            for _ in range(30)]
+    m = crown_map(dets, frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    assert len(m) == 1 and iou_matrix(np.array([m.crowns[0].xyxy]), TRUTH[:1])[0, 0] > 0.9
+
+
+def test_crowns_crossing_the_frame_make_no_still_map():
+    """A moving camera: every crown drifts across the frame; none stays in one box."""
+    dets = []
+    for k in range(60):
+        x = (k * 12.0) % 600
+        dets.append(Detections([[x, 50, x + 80, 170], [(x + 300) % 600, 40, (x + 300) % 600 + 60, 150]], [0.8, 0.7]))
+    m = crown_map(dets, frame_wh=(680, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    assert not m.still and m.held_share < 0.5
+
+
+def test_ids_carry_from_window_to_window():
+    a = CrownMap((Crown(1, (0, 0, 50, 50), 0.9), Crown(2, (100, 0, 150, 50), 0.8)), (200, 100))
+    b = CrownMap((Crown(1, (98, 2, 151, 49), 0.8), Crown(2, (160, 0, 190, 40), 0.5)), (200, 100), 3, 5)
+    carried = carry_ids(a, b, match_iou=0.3, next_id=3)
+    assert [c.crown_id for c in carried.crowns] == [2, 3]
+    assert carried.first_segment == 3 and carried.crowns[0].xyxy == (98, 2, 151, 49)
+
+
+def test_a_change_of_view_is_a_cut_and_a_covered_lens_is_not():
+    rng = np.random.default_rng(6)
+    scene_a, scene_b = rng.uniform(0, 255, (24, 32)), rng.uniform(0, 255, (24, 32))
+    thumbs = [scene_a + rng.normal(0, 5, (24, 32)) for _ in range(5)] + [scene_b + rng.normal(0, 5, (24, 32))
+                                                                          for _ in range(5)]
+    thumbs += [np.full((24, 32), 3.0)] * 3
+    cuts = view_cuts(thumbs, min_corr=0.5)
+    assert np.flatnonzero(cuts).tolist() == [4]
+
+
+def test_windows_split_at_cuts_and_into_equal_parts():
+    assert window_bounds(7, per_window=11) == [(0, 6)]
+    assert window_bounds(25, per_window=11) == [(0, 11), (12, 24)]
+    assert window_bounds(25, per_window=11, cut_after=[5]) == [(0, 5), (6, 15), (16, 24)]
+    assert window_bounds(3, per_window=11, cut_after=[2, 7]) == [(0, 2)]
+    spans = window_bounds(100, per_window=11, cut_after=[17, 40])
+    assert spans[0][0] == 0 and spans[-1][1] == 99
+    assert all(b + 1 == a for (_, b), (a, _) in zip(spans[:-1], spans[1:], strict=True))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 1e4), st.floats(0, 1e4), st.floats(0.5, 1e3), st.floats(0.5, 1e3)),
+                min_size=1, max_size=6))
+def test_boxes_parse_back_from_their_text(boxes):
+    text = ";".join(f"{x!r},{y!r},{x + w!r},{y + h!r}" for x, y, w, h in boxes)
+    parsed = parse_boxes(text)
+    assert len(parsed) == len(boxes)
+    for (x, y, w, h), p in zip(boxes, parsed, strict=True):
+        assert p == pytest.approx((x, y, x + w, y + h))
+
+
+@pytest.mark.parametrize("text", ["", "1,2,3", "1,2,3,4,5", "a,b,c,d", "10,10,5,20", "1,2,3,nan", ";;"])
+def test_bad_boxes_are_one_clear_error(text):
+    with pytest.raises(ConfigError, match="--crowns"):
+        parse_boxes(text)
+
+
+def test_given_crowns_from_boxes_json_and_detections(tmp_path):
+    m = given_crowns("10,20,110,200; 300,0,700,300", frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    assert [c.xyxy for c in m.crowns] == [(10, 20, 110, 200), (300, 0, 640, 300)]  # clipped to the frame
+    assert all(c.confidence == 1.0 and c.source == "given" for c in m.crowns) and m.still
+    with pytest.raises(ConfigError, match="outside the 640×360 frame"):
+        given_crowns("700,10,800,90", frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    doc = tmp_path / "crowns.json"
+    doc.write_text(json.dumps({"crowns": [c.to_dict() for c in m.crowns]}))
+    again = given_crowns(doc, frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    assert [c.xyxy for c in again.crowns] == [c.xyxy for c in m.crowns]
+    # the MOT detections of `windcam detector run --every 3`: frames 1, 4, 7, …
+    rng = np.random.default_rng(7)
+    rows = []
+    for f in range(1, 90, 3):
+        for x1, y1, x2, y2 in TRUTH[:2]:
+            j = rng.normal(0, 2, 4)
+            rows.append(f"{f},-1,{x1 + j[0]:.2f},{y1 + j[1]:.2f},{x2 - x1:.2f},{y2 - y1:.2f},0.5,-1,-1,-1")
+    mot = tmp_path / "detections.txt"
+    mot.write_text("\n".join(rows) + "\n")
+    voted = given_crowns(mot, frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    assert len(voted) == 2 and voted.surveyed == 30 and all(c.share == 1.0 for c in voted.crowns)
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"nothing": 1}')
+    with pytest.raises(ConfigError, match=r"crowns\.json"):
+        given_crowns(bad, frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    with pytest.raises(ConfigError, match="does not exist"):
+        given_crowns(tmp_path / "missing.json", frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
