@@ -7,6 +7,12 @@ window around one crown, 0.4–1.1× its height (so the crown often runs off the
 resized to 640×480, half of them washed by haze (the crown's box clipped to the window;
 boxes less than 40 % inside are dropped).
 
+Every training frame (the exports' and the close-ups) then goes through what real cameras
+do to a frame with probability 0.5 (:func:`_capture`, 2026-12-22, issue #29): low resolution
+(160–480 px wide and back), JPEG blocking (quality 8–40), sensor noise, a colour cast, a
+grey storm light, dusk, haze, motion blur (a hand-held camera), a semi-transparent
+watermark. The boxes stay; validation frames stay clean.
+
     python benchmarks/detector/prepare.py OUT/data EXPORT[:SHARE] ...
 
 ``SHARE`` (default 1) is the share of the export's training frames that yield a close-up.
@@ -51,25 +57,84 @@ def _haze(img: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return np.clip((f * (1 - a) + a) * 255, 0, 255).astype(np.uint8)
 
 
-def main(out: Path, exports: list[Path], shares: list[float], seed: int = 0) -> None:
+def _capture(img: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """One real camera's damage to a frame, each kind drawn on its own (boxes unchanged)."""
+    h, w = img.shape[:2]
+    out = img.astype(np.float32)
+    if rng.random() < 0.3:  # a grey storm light: desaturated and darker
+        grey = out.mean(axis=2, keepdims=True)
+        out = (out + rng.uniform(0.3, 0.8) * (grey - out)) * rng.uniform(0.6, 0.95)
+    if rng.random() < 0.4:  # white balance off: a colour cast
+        out = out * rng.uniform(0.8, 1.2, 3)
+    if rng.random() < 0.2:  # dusk
+        out = 255 * (np.clip(out, 0, 255) / 255) ** rng.uniform(1.3, 2.0)
+    if rng.random() < 0.2:  # haze or rain: washed towards a light grey
+        out = out + rng.uniform(0.1, 0.4) * (rng.uniform(180, 235) - out)
+    if rng.random() < 0.2:  # a hand-held camera's motion blur
+        k = int(rng.integers(3, 10))
+        kernel = np.zeros((k, k), np.float32)
+        kernel[k // 2] = 1.0 / k
+        rot = cv2.getRotationMatrix2D(((k - 1) / 2, (k - 1) / 2), rng.uniform(0, 180), 1.0)
+        kernel = cv2.warpAffine(kernel, rot, (k, k))
+        out = cv2.filter2D(out, -1, kernel / max(kernel.sum(), 1e-6))
+    if rng.random() < 0.4:  # sensor noise
+        out = out + rng.normal(0, rng.uniform(2, 8), out.shape)
+    if rng.random() < 0.25:  # a semi-transparent watermark or logo in a corner
+        mark = np.zeros(out.shape, np.uint8)
+        x, y = int(rng.uniform(0.02, 0.6) * w), int(rng.choice([0.08, 0.95]) * h)
+        if rng.random() < 0.5:
+            cv2.putText(mark, "CAM 01  2024-06-01 12:00", (x, y), cv2.FONT_HERSHEY_SIMPLEX, w / 900, (255, 255, 255),
+                        max(1, w // 400), cv2.LINE_AA)
+        else:
+            cv2.rectangle(mark, (x, max(0, y - h // 12)), (min(w - 1, x + w // 6), y), (255, 255, 255), -1)
+        a = rng.uniform(0.2, 0.5)
+        out = np.where(mark > 0, (1 - a) * out + a * mark, out)
+    img = np.clip(out, 0, 255).astype(np.uint8)
+    if rng.random() < 0.5:  # low resolution, back to the size
+        tw = int(rng.uniform(160, 480))
+        small = cv2.resize(img, (tw, max(16, round(h * tw / w))), interpolation=cv2.INTER_AREA)
+        img = cv2.resize(small, (w, h), interpolation=cv2.INTER_LINEAR)
+    if rng.random() < 0.5:  # heavy compression: JPEG blocking
+        ok, buf = cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, int(rng.integers(8, 41))])
+        img = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+    return img
+
+
+def _copy_with_capture(src: Path, labels: Path, out_img: Path, out_lab: Path, rng: np.random.Generator,
+                       share: float) -> None:
+    out_img.parent.mkdir(parents=True, exist_ok=True)
+    out_lab.parent.mkdir(parents=True, exist_ok=True)
+    img = cv2.imread(str(src))
+    if rng.random() < share:
+        img = _capture(img, rng)
+    cv2.imwrite(str(out_img), img, [cv2.IMWRITE_JPEG_QUALITY, 92])
+    out_lab.write_bytes(labels.read_bytes() if labels.is_file() else b"")
+
+
+def main(out: Path, exports: list[Path], shares: list[float], seed: int = 0, capture_share: float = 0.5) -> None:
     rng = np.random.default_rng(seed)
     (out / "images" / "closeup").mkdir(parents=True, exist_ok=True)
     (out / "labels" / "closeup").mkdir(parents=True, exist_ok=True)
     n = 0
     for exp, share in zip(exports, shares, strict=True):
         for p in sorted((exp / "images" / "train").glob("*.jpg")):
+            label = exp / "labels" / "train" / f"{p.stem}.txt"
+            _copy_with_capture(p, label, out / "images" / exp.name / p.name, out / "labels" / exp.name / label.name,
+                               rng, capture_share)
             if rng.random() >= share:
                 continue
             img = cv2.imread(str(p))
-            boxes = read_labels(exp / "labels" / "train" / f"{p.stem}.txt", img.shape[1], img.shape[0])
+            boxes = read_labels(label, img.shape[1], img.shape[0])
             if not len(boxes):
                 continue
             crop, cboxes = _closeup(img, boxes, rng)
+            if rng.random() < capture_share:
+                crop = _capture(crop, rng)
             stem = f"{exp.name}_{p.stem}"
             cv2.imwrite(str(out / "images" / "closeup" / f"{stem}.jpg"), crop, [cv2.IMWRITE_JPEG_QUALITY, 90])
             write_labels(out / "labels" / "closeup" / f"{stem}.txt", cboxes, 640, 480)
             n += 1
-    train = [str((e / "images" / "train").resolve()) for e in exports] + [str((out / "images" / "closeup").resolve())]
+    train = [str((out / "images" / e.name).resolve()) for e in exports] + [str((out / "images" / "closeup").resolve())]
     val = [str((e / "images" / "val").resolve()) for e in exports]
     yaml = "train:\n" + "".join(f"  - {t}\n" for t in train) + "val:\n" + "".join(f"  - {v}\n" for v in val)
     (out / "data.yaml").write_text(yaml + "names:\n  0: tree\n")

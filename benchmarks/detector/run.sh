@@ -3,13 +3,16 @@
 # held-out campaign, merge them with close-ups, train YOLOv8n from its architecture (no
 # weights), export ONNX, score it on the held-out campaign and on the real tree.
 #   bash benchmarks/detector/run.sh OUT_DIR       (~1.5 h on 2 cores; steps already done are skipped)
+# Every training frame gets real-capture damage with probability 0.5 (prepare.py).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 out="$(mkdir -p "${1:?usage: run.sh OUT_DIR}" && cd "$1" && pwd)"
 py="${PYTHON:-python}"
-# A phase2 (all species) · B vehicle-turns · C phase1 (all species) · D phase1, larger crowns
-# · E phase1, broad crowns filling the frame · U held out: phase2, another seed and year
-for n in A B C D E U; do
+# A phase2 (all species) · B vehicle-turns · C phase1 (all species) · E phase1, broad crowns
+# filling the frame · U held out: phase2, another seed and year · V held out too: a fresh seed
+# and year (2026-12-22; D, phase1 with crown_px 280–360, left out then: capped by the tallest
+# species, its crowns were no larger than C's)
+for n in A B C E U V; do
   every=2.0; [ "$n" = B ] && every=1.0
   [ -f "$out/y_$n/data.yaml" ] || "$py" - "$here/sim_$n.yaml" "$out/s_$n" "$out/y_$n" "$every" <<'PY'
 import sys
@@ -22,11 +25,14 @@ PY
   rm -rf "$out/s_$n/videos"
 done
 [ -f "$out/data/data.yaml" ] || "$py" "$here/prepare.py" "$out/data" "$out/y_A:0.5" "$out/y_B:0" "$out/y_C:1" \
-  "$out/y_D:1" "$out/y_E:1"
+  "$out/y_E:1"
 [ -f "$out/run/weights/best.pt" ] || windcam detector train "$out/data/data.yaml" --out "$out/run" --imgsz 320 \
-  --epochs 18 --threads 2 close_mosaic=5
+  --epochs 12 --threads 2 close_mosaic=4
 windcam detector export "$out/run/weights/best.pt" --onnx
-printf 'test: [images/train, images/val, images/test]\nnames:\n  0: tree\n' > "$out/y_U/heldout.yaml"
+for n in U V; do
+  printf 'test: [images/train, images/val, images/test]\nnames:\n  0: tree\n' > "$out/y_$n/heldout.yaml"
+done
+windcam detector eval "$out/run/weights/best.pt" "$out/y_V/heldout.yaml" --split test --out "$out/heldout_V.json"
 for sz in 320 640; do
   windcam detector eval "$out/run/weights/best.pt" "$out/y_U/heldout.yaml" --split test --imgsz $sz \
     --out "$out/heldout_$sz.json"

@@ -168,3 +168,14 @@ def test_given_crowns_from_boxes_json_and_detections(tmp_path):
         given_crowns(bad, frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
     with pytest.raises(ConfigError, match="does not exist"):
         given_crowns(tmp_path / "missing.json", frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+
+
+def test_a_crown_filling_the_frame_at_low_confidence_is_read():
+    """A webcam on one tree: the detector's whole-frame box at 0.25–0.35 in every frame
+    (under the seed's 0.35 in most) is one crown above c_min 0.4."""
+    rng = np.random.default_rng(9)
+    dets = [Detections([[rng.uniform(0, 4), 0, 160 - rng.uniform(0, 4), 120]], [rng.uniform(0.25, 0.35)])
+            for _ in range(40)]
+    m = crown_map(dets, frame_wh=(160, 120), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    assert len(m) == 1 and m.crowns[0].confidence > 0.4
+    assert m.crowns[0].xyxy[0] < 4 and m.crowns[0].xyxy[2] > 156

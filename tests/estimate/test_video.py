@@ -69,8 +69,12 @@ def test_segments_without_trees_say_why(tiny_motion_model, tmp_path):
             w.write(np.full((96, 160, 3), (150, 180, 230), np.uint8))
     estimate_video(path, tmp_path / "e", model=tiny_motion_model, detector="vegetation", backend="torch")
     seg = pd.read_csv(tmp_path / "e" / "segments.csv")
-    assert seg["reason"][0].startswith("no crown found in 50% of the frames") and np.isnan(seg["wind_kmh"][0])
-    assert "try --crowns" in seg["reason"][0]
+    assert seg["reason"][0].startswith("no tree detected; try --crowns") and np.isnan(seg["wind_kmh"][0])
+    estimate_video(path, tmp_path / "f", model=tiny_motion_model, detector="vegetation", backend="torch",
+                   cfg=EstimateConfig(camera="fixed"))
+    seg = pd.read_csv(tmp_path / "f" / "segments.csv")
+    assert seg["reason"].tolist() == ["no crown found in 50% of the frames of its 30 s window; try --crowns "
+                                      "x1,y1,x2,y2 or the other --detector (default / vegetation)"]
 
 
 def test_too_short_or_corrupt_video_is_one_clear_error(tiny_motion_model, tmp_path):

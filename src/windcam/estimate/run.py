@@ -197,7 +197,7 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
 
 
 #: What a user can try when a segment has no crown to read.
-TRY = "try --crowns x1,y1,x2,y2 or --detector vegetation"
+TRY = "try --crowns x1,y1,x2,y2 or the other --detector (default / vegetation)"
 NO_CROWN = f"no tree detected; {TRY}"
 _EMPTY = Fused(np.nan, np.nan, np.nan, 0)
 
