@@ -205,7 +205,7 @@ CASES: list[Case] = [
          "0 with an estimate"),
     Case("estimate", "--crowns that is not a box (issue #29)",
          lambda d: ["estimate", str(TREE), "--crowns", "10,20,30", "--out", "e"], 2,
-         "'10,20,30' is not a box; expected x1,y1,x2,y2", ("e",)),
+         "'10,20,30' is not a box (--crowns): expected x1,y1,x2,y2", ("e",)),
     Case("estimate", "--crowns outside the frame",
          lambda d: ["estimate", str(TREE), "--crowns", "5000,10,5100,90", "--out", "e"], 2,
          "lies outside the", ("e",)),

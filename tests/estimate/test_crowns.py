@@ -137,15 +137,16 @@ def test_boxes_parse_back_from_their_text(boxes):
 
 @pytest.mark.parametrize("text", ["", "1,2,3", "1,2,3,4,5", "a,b,c,d", "10,10,5,20", "1,2,3,nan", ";;"])
 def test_bad_boxes_are_one_clear_error(text):
-    with pytest.raises(ConfigError, match="--crowns"):
+    with pytest.raises(ConfigError, match=r"\(crowns\)") as err:
         parse_boxes(text)
+    assert err.value.settings == ("crowns",)
 
 
 def test_given_crowns_from_boxes_json_and_detections(tmp_path):
     m = given_crowns("10,20,110,200; 300,0,700,300", frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
     assert [c.xyxy for c in m.crowns] == [(10, 20, 110, 200), (300, 0, 640, 300)]  # clipped to the frame
     assert all(c.confidence == 1.0 and c.source == "given" for c in m.crowns) and m.still
-    with pytest.raises(ConfigError, match="outside the 640×360 frame"):
+    with pytest.raises(ConfigError, match=r"outside the 640×360 frame \(crowns\)"):
         given_crowns("700,10,800,90", frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
     doc = tmp_path / "crowns.json"
     doc.write_text(json.dumps({"crowns": [c.to_dict() for c in m.crowns]}))

@@ -38,6 +38,7 @@ SETTING_FLAGS = {
     "backend": "--backend",
     "device": "--device",
     "images_dir": "--images",
+    "crowns": "--crowns",
 }
 
 

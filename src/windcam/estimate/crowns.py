@@ -241,6 +241,11 @@ def window_bounds(n_segments: int, *, per_window: int, cut_after: Sequence[int] 
     return bounds
 
 
+def _bad(message: str) -> ConfigError:
+    """A problem with the given crowns (the CLI names its flag)."""
+    return ConfigError(message, settings=("crowns",))
+
+
 def parse_boxes(text: str) -> list[tuple[float, float, float, float]]:
     """``x1,y1,x2,y2[;x1,y1,x2,y2…]`` as boxes, px (one clear :class:`ConfigError` otherwise)."""
     boxes = []
@@ -252,14 +257,14 @@ def parse_boxes(text: str) -> list[tuple[float, float, float, float]]:
         except ValueError:
             values = []
         if len(values) != 4 or not all(math.isfinite(v) for v in values):
-            raise ConfigError(f"--crowns: {part!r} is not a box; expected x1,y1,x2,y2 in pixels "
-                              "(several separated by ';'), or a crowns.json / detections.txt file")
+            raise _bad(f"crown {part!r} is not a box (crowns): expected x1,y1,x2,y2 in pixels (several "
+                       "separated by ';'), or a crowns.json / detections.txt file")
         x1, y1, x2, y2 = values
         if x2 <= x1 or y2 <= y1:
-            raise ConfigError(f"--crowns: box {part!r} needs x2 > x1 and y2 > y1")
+            raise _bad(f"crown box {part!r} needs x2 > x1 and y2 > y1 (crowns)")
         boxes.append((x1, y1, x2, y2))
     if not boxes:
-        raise ConfigError(f"--crowns {text!r}: no box given")
+        raise _bad(f"crowns {text!r}: no box given (crowns)")
     return boxes
 
 
@@ -272,7 +277,7 @@ def given_crowns(spec: str | Path, *, frame_wh: tuple[int, int], cfg: CrownMapCo
     path = Path(str(spec))
     if path.suffix.lower() in (".json", ".txt", ".csv") or path.is_file():
         if not path.is_file():
-            raise ConfigError(f"--crowns: {path} does not exist")
+            raise _bad(f"crowns file {path} does not exist (crowns)")
         if path.suffix.lower() == ".json":
             boxes = _json_boxes(path)
         else:
@@ -284,7 +289,7 @@ def given_crowns(spec: str | Path, *, frame_wh: tuple[int, int], cfg: CrownMapCo
     for k, (x1, y1, x2, y2) in enumerate(boxes, 1):
         box = (max(0.0, x1), max(0.0, y1), min(float(w), x2), min(float(h), y2))
         if box[2] - box[0] < 2 or box[3] - box[1] < 2:
-            raise ConfigError(f"--crowns: box {x1:g},{y1:g},{x2:g},{y2:g} lies outside the {w}×{h} frame")
+            raise _bad(f"crown box {x1:g},{y1:g},{x2:g},{y2:g} lies outside the {w}×{h} frame (crowns)")
         crowns.append(Crown(k, box, 1.0, 1.0, "given"))
     return CrownMap(tuple(crowns), frame_wh)
 
@@ -294,11 +299,11 @@ def _json_boxes(path: Path) -> list[tuple[float, float, float, float]]:
         data = json.loads(path.read_text(encoding="utf-8"))
         boxes = [tuple(float(v) for v in c["xyxy"]) for c in data["crowns"]]
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise ConfigError(f"--crowns {path}: expected a crowns.json of windcam estimate, with "
+        raise _bad(f"{path} (crowns): expected a crowns.json of windcam estimate, with "
                           f"'crowns': [{{'xyxy': [x1, y1, x2, y2]}}, …] ({exc})") from None
     bad = [b for b in boxes if len(b) != 4 or b[2] <= b[0] or b[3] <= b[1]]
     if bad or not boxes:
-        raise ConfigError(f"--crowns {path}: {'no crown' if not boxes else f'box {bad[0]} is not x1,y1,x2,y2'}")
+        raise _bad(f"{path} (crowns): {'no crown' if not boxes else f'box {bad[0]} is not x1,y1,x2,y2'}")
     return boxes  # type: ignore[return-value]
 
 
@@ -309,15 +314,15 @@ def _mot_map(path: Path, *, frame_wh: tuple[int, int], cfg: CrownMapConfig, nms_
     try:
         rows = read_mot(path)
     except Exception as exc:  # TrackError: the same message, as a config problem of --crowns
-        raise ConfigError(f"--crowns {exc}") from None
+        raise _bad(f"{exc} (crowns)") from None
     present = np.unique(rows[:, 0].astype(int))
     step = int(np.gcd.reduce(np.diff(present))) if len(present) > 1 else 1  # detector run --every N
     try:
         dets = [Detections(xyxy, conf) for f, xyxy, conf in iter_frames(rows) if (f - present[0]) % step == 0
                 and f >= present[0]]
     except ValueError as exc:  # NaN or negative sizes
-        raise ConfigError(f"--crowns {path}: {exc}") from None
+        raise _bad(f"{path} (crowns): {exc}") from None
     found = crown_map(dets, frame_wh=frame_wh, cfg=cfg, nms_iou=nms_iou, conf_threshold=conf_threshold)
     if not len(found):
-        raise ConfigError(f"--crowns {path}: no crown is found in {cfg.min_share:.0%} of its {len(dets)} frames")
+        raise _bad(f"{path} (crowns): no crown is found in {cfg.min_share:.0%} of its {len(dets)} frames")
     return replace(found, crowns=tuple(replace(c, source="given") for c in found.crowns), still=True)

@@ -113,7 +113,7 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
 def _crowns_line(meta: dict[str, Any]) -> str:
     route = meta.get("crowns_route")
     if route == "given":
-        return f"<p>Crowns: {meta['crowns']} given by the user (<code>--crowns</code>), read in every segment.</p>"
+        return f"<p>Crowns: {meta['crowns']} given by the user, read in every segment.</p>"
     if route == "map":
         return (f"<p>Crowns: a crown map gathered over the video (windows of {meta['crown_window_s']:g} s; a crown "
                 f"is kept where it is found in {meta['crown_min_share']:.0%} of a window's surveyed frames); "
