@@ -29,7 +29,7 @@ RECIPES: dict[str, dict] = {
         "files": ["detector/tree-yolov8n.pt", "detector/tree-yolov8n.onnx"],
         "command": "bash benchmarks/rebuild.sh detector OUT/",
         "recipe": ["benchmarks/detector/run.sh", "benchmarks/detector/prepare.py",
-                   *(f"benchmarks/detector/sim_{n}.yaml" for n in "ABCEUV")],
+                   *(f"benchmarks/detector/sim_{n}.yaml" for n in "ABCDEUV")],
         "data": "data/images",
     },
     "motion": {

@@ -7,13 +7,15 @@ window around one crown, 0.4–1.1× its height (so the crown often runs off the
 resized to 640×480, half of them washed by haze (the crown's box clipped to the window;
 boxes less than 40 % inside are dropped).
 
-Every training frame (the exports' and the close-ups) then goes through what real cameras
-do to a frame with probability 0.5 (:func:`_capture`, 2026-12-22, issue #29): low resolution
-(160–480 px wide and back), JPEG blocking (quality 8–40), sensor noise, a colour cast, a
-grey storm light, dusk, haze, motion blur (a hand-held camera), a semi-transparent
-watermark. The boxes stay; validation frames stay clean.
+With ``--capture P`` (off in the shipped recipe), every training frame (the exports' and the
+close-ups) also goes through what real cameras do to a frame with probability P
+(:func:`_capture`, 2026-12-22, issue #29): low resolution (160–480 px wide and back), JPEG
+blocking (quality 8–40), sensor noise, a colour cast, a grey storm light, dusk, haze,
+motion blur (a hand-held camera), a semi-transparent watermark; the boxes stay and the
+validation frames stay clean. Tried once at P 0.5 (12 epochs, without campaign D): weaker
+on every held-out campaign and on the real trees, not shipped (docs/models.md).
 
-    python benchmarks/detector/prepare.py OUT/data EXPORT[:SHARE] ...
+    python benchmarks/detector/prepare.py OUT/data EXPORT[:SHARE] ... [--capture P]
 
 ``SHARE`` (default 1) is the share of the export's training frames that yield a close-up.
 """
@@ -111,7 +113,7 @@ def _copy_with_capture(src: Path, labels: Path, out_img: Path, out_lab: Path, rn
     out_lab.write_bytes(labels.read_bytes() if labels.is_file() else b"")
 
 
-def main(out: Path, exports: list[Path], shares: list[float], seed: int = 0, capture_share: float = 0.5) -> None:
+def main(out: Path, exports: list[Path], shares: list[float], seed: int = 0, capture_share: float = 0.0) -> None:
     rng = np.random.default_rng(seed)
     (out / "images" / "closeup").mkdir(parents=True, exist_ok=True)
     (out / "labels" / "closeup").mkdir(parents=True, exist_ok=True)
@@ -119,8 +121,9 @@ def main(out: Path, exports: list[Path], shares: list[float], seed: int = 0, cap
     for exp, share in zip(exports, shares, strict=True):
         for p in sorted((exp / "images" / "train").glob("*.jpg")):
             label = exp / "labels" / "train" / f"{p.stem}.txt"
-            _copy_with_capture(p, label, out / "images" / exp.name / p.name, out / "labels" / exp.name / label.name,
-                               rng, capture_share)
+            if capture_share > 0:  # the export's frames are copied, some damaged (the shipped recipe: not)
+                _copy_with_capture(p, label, out / "images" / exp.name / p.name,
+                                   out / "labels" / exp.name / label.name, rng, capture_share)
             if rng.random() >= share:
                 continue
             img = cv2.imread(str(p))
@@ -128,13 +131,14 @@ def main(out: Path, exports: list[Path], shares: list[float], seed: int = 0, cap
             if not len(boxes):
                 continue
             crop, cboxes = _closeup(img, boxes, rng)
-            if rng.random() < capture_share:
+            if capture_share > 0 and rng.random() < capture_share:
                 crop = _capture(crop, rng)
             stem = f"{exp.name}_{p.stem}"
             cv2.imwrite(str(out / "images" / "closeup" / f"{stem}.jpg"), crop, [cv2.IMWRITE_JPEG_QUALITY, 90])
             write_labels(out / "labels" / "closeup" / f"{stem}.txt", cboxes, 640, 480)
             n += 1
-    train = [str((out / "images" / e.name).resolve()) for e in exports] + [str((out / "images" / "closeup").resolve())]
+    own = [out / "images" / e.name if capture_share > 0 else e / "images" / "train" for e in exports]
+    train = [str(t.resolve()) for t in own] + [str((out / "images" / "closeup").resolve())]
     val = [str((e / "images" / "val").resolve()) for e in exports]
     yaml = "train:\n" + "".join(f"  - {t}\n" for t in train) + "val:\n" + "".join(f"  - {v}\n" for v in val)
     (out / "data.yaml").write_text(yaml + "names:\n  0: tree\n")
@@ -142,5 +146,12 @@ def main(out: Path, exports: list[Path], shares: list[float], seed: int = 0, cap
 
 
 if __name__ == "__main__":
-    specs = [a.split(":") for a in sys.argv[2:]]
-    main(Path(sys.argv[1]), [Path(s[0]) for s in specs], [float(s[1]) if len(s) > 1 else 1.0 for s in specs])
+    args = sys.argv[2:]
+    capture = 0.0
+    if "--capture" in args:
+        k = args.index("--capture")
+        capture = float(args[k + 1])
+        args = args[:k] + args[k + 2:]
+    specs = [a.split(":") for a in args]
+    main(Path(sys.argv[1]), [Path(s[0]) for s in specs], [float(s[1]) if len(s) > 1 else 1.0 for s in specs],
+         capture_share=capture)

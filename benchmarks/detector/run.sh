@@ -3,16 +3,14 @@
 # held-out campaign, merge them with close-ups, train YOLOv8n from its architecture (no
 # weights), export ONNX, score it on the held-out campaign and on the real tree.
 #   bash benchmarks/detector/run.sh OUT_DIR       (~1.5 h on 2 cores; steps already done are skipped)
-# Every training frame gets real-capture damage with probability 0.5 (prepare.py).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 out="$(mkdir -p "${1:?usage: run.sh OUT_DIR}" && cd "$1" && pwd)"
 py="${PYTHON:-python}"
-# A phase2 (all species) · B vehicle-turns · C phase1 (all species) · E phase1, broad crowns
-# filling the frame · U held out: phase2, another seed and year · V held out too: a fresh seed
-# and year (2026-12-22; D, phase1 with crown_px 280–360, left out then: capped by the tallest
-# species, its crowns were no larger than C's)
-for n in A B C E U V; do
+# A phase2 (all species) · B vehicle-turns · C phase1 (all species) · D phase1, larger crowns
+# · E phase1, broad crowns filling the frame · U held out: phase2, another seed and year
+# · V held out too (2026-12-22): a fresh seed and year, scored only
+for n in A B C D E U V; do
   every=2.0; [ "$n" = B ] && every=1.0
   [ -f "$out/y_$n/data.yaml" ] || "$py" - "$here/sim_$n.yaml" "$out/s_$n" "$out/y_$n" "$every" <<'PY'
 import sys
@@ -25,9 +23,9 @@ PY
   rm -rf "$out/s_$n/videos"
 done
 [ -f "$out/data/data.yaml" ] || "$py" "$here/prepare.py" "$out/data" "$out/y_A:0.5" "$out/y_B:0" "$out/y_C:1" \
-  "$out/y_E:1"
+  "$out/y_D:1" "$out/y_E:1"
 [ -f "$out/run/weights/best.pt" ] || windcam detector train "$out/data/data.yaml" --out "$out/run" --imgsz 320 \
-  --epochs 12 --threads 2 close_mosaic=4
+  --epochs 18 --threads 2 close_mosaic=5
 windcam detector export "$out/run/weights/best.pt" --onnx
 for n in U V; do
   printf 'test: [images/train, images/val, images/test]\nnames:\n  0: tree\n' > "$out/y_$n/heldout.yaml"
