@@ -29,7 +29,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import cv2
@@ -79,7 +79,6 @@ class CrownMap:
     surveyed: int = 0
     still: bool = True
     held_share: float = 1.0  # share of the window's confident detections on its crowns
-    extras: dict = field(default_factory=dict, compare=False)
 
     def __len__(self) -> int:
         return len(self.crowns)
