@@ -37,6 +37,7 @@ class Case:
     code: int
     expect: str  # a fragment of the message (stdout or stderr)
     absent: tuple[str, ...] = ()  # paths (relative to the folder) that must not exist afterwards
+    core: bool = False  # run on the core install (torch, torchvision, Ultralytics, onnx cannot be imported)
 
 
 def _station(folder: Path) -> Path:
@@ -253,6 +254,79 @@ CASES: list[Case] = [
     Case("bench", "a misspelt key in bench.yaml",
          lambda d: ["bench", "--config", str(_write(d, "bench.yaml", "phase2:\n  c_min_swep: [0.3]\n")), "--out",
                     "b"], 2, "did you mean 'c_min_sweep'", ("b",)),
+    # ---- issue #33, second round: one owner per output folder, plausibility at each boundary
+    Case("estimate", "a folder holding an earlier estimate (its scatter.png would stay)",
+         lambda d: (_mkdir(d, "e"), _write(d, "e/segments.csv", "x"), _write(d, "e/scatter.png", "x"),
+                    ["estimate", str(TREE), "--out", "e"])[-1], 2,
+         "holds an earlier estimate run (segments.csv, scatter.png); choose another folder, or replace that run "
+         "whole (--overwrite)"),
+    Case("estimate", "--camera sideways", lambda d: ["estimate", str(TREE), "--camera", "sideways", "--out", "e"], 2,
+         "camera = 'sideways': Input should be 'auto', 'fixed' or 'moving'", ("e",)),
+    Case("estimate", "--c-min -1", lambda d: ["estimate", str(TREE), "--c-min", "-1", "--out", "e"], 2,
+         "c_min = -1.0 is out of range", ("e",)),
+    Case("estimate", "--start-utc without a time zone (taken as UTC, and said so)",
+         lambda d: ["estimate", str(TREE), "--start-utc", "2024-06-01T12:00:00", "--no-video", "--out", "e"], 0,
+         "start_utc '2024-06-01T12:00:00' has no time zone; taken as UTC"),
+    Case("estimate", "a JPEG renamed to .mp4",
+         lambda d: ["estimate", str(_jpeg_as_mp4(d)), "--out", "e"], 1, "is a still image (jpeg_pipe), not a video",
+         ("e",)),
+    Case("estimate", "an MP4 cut to half its size, its index at the front",
+         lambda d: ["estimate", str(_truncated_video(d)), "--crowns", "10,10,150,110", "--no-video", "--out", "e"], 0,
+         "(not in the file: the video ends after 5.4 s (truncated or damaged): 2)"),
+    Case("estimate", "a station file with 9999 km/h (excluded, and counted)",
+         lambda d: ["estimate", str(TREE), "--start-utc", "2024-05-01T12:00:00Z", "--no-video", "--station",
+                    str(_implausible_station(d)), "--out", "e"], 0,
+         "3 rows hold physically implausible values"),
+    Case("estimate", "two station files after one --station (a shell glob)",
+         lambda d: ["estimate", str(TREE), "--start-utc", "2022-02-01T07:30:00Z", "--no-video", "--station",
+                    str(DATA / "eccc" / "en_climate_hourly_BC_1096453_01-2022_P1H.csv"),
+                    str(DATA / "eccc" / "en_climate_hourly_BC_1096453_02-2022_P1H.csv"), "--out", "e"], 0,
+         "vs station MAE"),
+    Case("estimate", "a --station that is not a station file (found before the video is read)",
+         lambda d: ["estimate", str(TREE), "--start-utc", "2024-05-01T12:00:00Z", "--station",
+                    str(_write(d, "notes.csv", "a,b\n1,2\n")), "--out", "e"], 1,
+         "notes.csv: not a station file windcam knows", ("e",)),
+    Case("estimate", "a daily station file (found before the video is read)",
+         lambda d: ["estimate", str(TREE), "--start-utc", "2022-05-01T12:00:00Z", "--station",
+                    str(DATA / "eccc" / "en_climate_daily_BC_1096453_2022_P1D.csv"), "--out", "e"], 1,
+         "daily data", ("e",)),
+    Case("estimate", "--out under /proc (nothing can be written there)",
+         lambda d: ["estimate", str(TREE), "--out", "/proc/windcam-e"], 1,
+         "/proc/windcam-e: No such file or directory"),
+    Case("estimate", "--detector yolo", lambda d: ["estimate", str(TREE), "--detector", "yolo", "--out", "e"], 1,
+         "this needs ultralytics, which comes with the [train] extra", ("e",), core=True),
+    Case("weather", "a station file with 9999 km/h, a direction of 400° and −3 km/h",
+         lambda d: ["weather", "show", str(_implausible_station(d))], 0,
+         "implausible 3 rows excluded (speeds outside 0-408 km/h, directions outside 0-360°)"),
+    Case("weather", "`weather parse --out` under a file",
+         lambda d: (_write(d, "f", "x"), ["weather", "parse", str(PG), "--out", "f/w.csv"])[-1], 2,
+         "f/w.csv: f is a file, so no folder can be made under it; choose another CSV file (--out)"),
+    Case("weather", "`weather parse --out` under /proc",
+         lambda d: ["weather", "parse", str(PG), "--out", "/proc/w.csv"], 1, "error: /proc/w.csv: No such file"),
+    Case("detection", "`detector run --out` a file",
+         lambda d: (_write(d, "f", "x"), ["detector", "run", "default", str(TREE), "--out", "f"])[-1], 2,
+         "f: is a file, not a folder"),
+    Case("detection", "`detector frames --every 0`",
+         lambda d: ["detector", "frames", str(TREE), "--every", "0", "--out", "fr"], 2,
+         "--every must be positive, got 0",
+         ("fr",)),
+    Case("track", "MOT rows with NaN or negative width or height",
+         lambda d: ["track", str(_write(d, "det.txt", "1,-1,10,10,nan,20,0.9,-1,-1,-1\n1,-1,10,10,-5,20,0.9,-1,-1,-1"
+                                                      "\n1,-1,10,10,30,20,0.9,-1,-1,-1\n")), "--out", "t.txt"], 0,
+         "2 of 3 rows left out: a box needs finite x, y, confidence and a width and height above 0"),
+    Case("track", "--max-age -1",
+         lambda d: ["track", str(_write(d, "det.txt", "1,-1,10,10,20,20,0.9,-1,-1,-1\n")), "--max-age", "-1",
+                    "--out", "t.txt"], 2, "max_age = -1 is out of range", ("t.txt",)),
+    Case("models", "`train` on a dataset whose .npy files are missing",
+         lambda d: ["train", str(_gutted_dataset(d)), "--out", "r"], 1,
+         "clips it lists are missing (first: train/", ("r",)),
+    Case("models", "`evaluate` on a folder that is not a dataset",
+         lambda d: ["evaluate", str(ROOT / "src" / "windcam" / "assets" / "motion" / "motion-cnn.safetensors"),
+                    str(_mkdir(d, "notds")), "--out", "ev"], 1,
+         "notds is not a windcam dataset (no clips_metadata.csv)", ("ev",)),
+    Case("models", "`train`",
+         lambda d: ["train", str(_gutted_dataset(d)), "--out", "r"], 1,
+         "this needs torch, which comes with the [train] extra", ("r",), core=True),
 ]
 
 
@@ -282,6 +356,56 @@ def _leaves_video(folder: Path) -> Path:
     return path
 
 
+def _jpeg_as_mp4(folder: Path) -> Path:
+    import cv2
+    import numpy as np
+
+    ok, data = cv2.imencode(".jpg", np.full((64, 64, 3), 90, np.uint8))
+    path = folder / "20240601T120000Z.mp4"
+    path.write_bytes(data.tobytes())
+    return path
+
+
+def _truncated_video(folder: Path) -> Path:
+    """12 s of 160×120 texture at 15 fps with its index at the front (faststart), cut to half
+    its bytes: the container promises 4 segments, the stream holds about 2."""
+    import av
+    import numpy as np
+
+    rng = np.random.default_rng(33)
+    full = folder / "full.mp4"
+    with av.open(str(full), "w", options={"movflags": "faststart"}) as c:
+        s = c.add_stream("libx264", rate=15)
+        s.width, s.height, s.pix_fmt = 160, 120, "yuv420p"
+        for _ in range(15 * 12):
+            frame = av.VideoFrame.from_ndarray(rng.integers(0, 255, (120, 160, 3)).astype(np.uint8), format="rgb24")
+            for packet in s.encode(frame):
+                c.mux(packet)
+        for packet in s.encode():
+            c.mux(packet)
+    data = full.read_bytes()
+    full.unlink()
+    path = folder / "20240601T130000Z.mp4"
+    path.write_bytes(data[: len(data) // 2])
+    return path
+
+
+def _implausible_station(folder: Path) -> Path:
+    return _write(folder, "bad.csv", "time_utc,wind_kmh,gust_kmh,dir_deg\n2024-05-01T11:00:00Z,10,,90\n"
+                                     "2024-05-01T12:00:00Z,9999,,90\n2024-05-01T13:00:00Z,12,,400\n"
+                                     "2024-05-01T14:00:00Z,-3,,90\n")
+
+
+def _gutted_dataset(folder: Path) -> Path:
+    """A training config over a built dataset whose clip files were deleted afterwards."""
+    from tests.tiny_dataset import make_dataset
+
+    root = make_dataset(folder / "ds", days=4, per_day=3)
+    for clip in (root / "train").glob("*.npy"):
+        clip.unlink()
+    return _write(folder, "t.yaml", f"dataset: {root}\nmodel: phase1-cnn\nmax_epochs: 1\n")
+
+
 def _short_video(folder: Path) -> Path:
     return _plain_video(folder / "20240601T120000Z.mp4", 1.2, (60, 120, 60))
 
@@ -290,16 +414,29 @@ def _sky_video(folder: Path) -> Path:
     return _plain_video(folder / "20240601T120000Z.mp4", 6.0, (230, 180, 150))
 
 
-def _run(folder: Path, args: list[str]) -> subprocess.CompletedProcess:
+#: A process on the core install: the [train] extra's modules cannot be imported.
+CORE_INSTALL = """import importlib.abc, sys
+class Block(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("torch", "torchvision", "ultralytics", "onnx"):
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+sys.meta_path.insert(0, Block())
+from windcam.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def _run(folder: Path, args: list[str], *, core: bool = False) -> subprocess.CompletedProcess:
     env = {**os.environ, "COLUMNS": "250", "TERM": "dumb"}
-    return subprocess.run([sys.executable, "-m", "windcam.cli", *args], cwd=folder, capture_output=True, text=True,
+    head = ["-c", CORE_INSTALL] if core else ["-m", "windcam.cli"]
+    return subprocess.run([sys.executable, *head, *args], cwd=folder, capture_output=True, text=True,
                           timeout=TIMEOUT_S, check=False, env=env)
 
 
 def run_case(case: Case, folder: Path) -> tuple[subprocess.CompletedProcess, str]:
     """Set up and run one case in ``folder``; (the process, what the user saw in one string)."""
     args = case.setup(folder)
-    proc = _run(folder, args)
+    proc = _run(folder, args, core=case.core)
     text = (proc.stderr + " " + proc.stdout).translate({ord(c): " " for c in "╭─╮│╰╯┌┐└┘├┤┬┴┼"})
     return proc, " ".join(text.split())
 
@@ -313,7 +450,8 @@ def write_table(path: Path) -> None:
             proc, seen = run_case(case, Path(tmp))
             shown = seen.replace(tmp + "/", "").replace(tmp, ".").replace("|", "\\|")
             args = " ".join(Path(a).name if a.startswith(tmp) else a for a in proc.args[3:])
-        rows.append(f"| {k} | {case.group} | {case.what} | `windcam {args}` | {proc.returncode} | {shown[:420]} |")
+        what = case.what + (" (core install)" if case.core else "")
+        rows.append(f"| {k} | {case.group} | {what} | `windcam {args}` | {proc.returncode} | {shown[:420]} |")
     text = ("# Reliability: every bad input we know of\n\n"
             "Generated by `tests/reliability_cases.py` (regenerate it with `python -m tests.reliability_cases`); "
             "`tests/test_reliability.py` runs the same cases and fails if any exit code, message, hang "

@@ -135,3 +135,57 @@ def test_console_script_debug_shows_traceback(eccc_dir):
     debug = subprocess.run([sys.executable, "-m", "windcam.cli", "--debug", "weather", "show", bad],
                            capture_output=True, text=True, check=False)
     assert debug.returncode != 0 and "Traceback" in debug.stderr
+
+
+@pytest.mark.parametrize(("args", "expanded"), [
+    (["estimate", "v.mp4", "--station", "a.csv", "b.csv", "--out", "e"],
+     ["estimate", "v.mp4", "--station", "a.csv", "--station", "b.csv", "--out", "e"]),
+    (["estimate", "--station", "a.csv", "b.XML", "v.mp4", "w.mp4", "--out", "e"],  # videos after keep their place
+     ["estimate", "--station", "a.csv", "--station", "b.XML", "v.mp4", "w.mp4", "--out", "e"]),
+    (["calibrate", "runs/a", "--station", "s", "b.csv", "runs/b"],  # the flag's own value may have any name
+     ["calibrate", "runs/a", "--station", "s", "--station", "b.csv", "runs/b"]),
+    (["estimate", "--station", "a.csv", "--station", "b.csv"],
+     ["estimate", "--station", "a.csv", "--station", "b.csv"]),
+    (["track", "--", "--station", "a.csv", "b.csv"], ["track", "--", "--station", "a.csv", "b.csv"]),
+    (["estimate", "--station"], ["estimate", "--station"]),
+])
+def test_several_station_files_after_one_flag(args, expanded):
+    from windcam.cli import expand_multi_value
+
+    assert expand_multi_value(args) == expanded
+
+
+def test_station_glob_after_one_flag_reaches_the_command(capsys, eccc_dir, tmp_path):
+    """`estimate VIDEO --station jan.csv feb.csv`: both months are read (the label at 07:30 UTC
+    on 1 February lies between the last hour of one file and the first of the other)."""
+    from tests.conftest import TREE_VIDEO, fixture_path
+
+    files = [str(eccc_dir / f"en_climate_hourly_BC_1096453_0{m}-2022_P1H.csv") for m in (1, 2)]
+    code, _, err = run(capsys, "estimate", str(fixture_path(TREE_VIDEO)), "--station", *files, "--start-utc",
+                       "2022-02-01T07:30:00Z", "--no-video", "--out", str(tmp_path / "e"))
+    assert code == 0, err
+    seg = pd.read_csv(tmp_path / "e" / "segments.csv")
+    assert seg["station_wind_kmh"].notna().all()
+
+
+def test_tables_off_a_terminal_are_plain_full_lines(capsys, eccc_dir):
+    code, out, _ = run(capsys, "weather", "show", str(eccc_dir / PG))
+    assert code == 0 and not any(ch in out for ch in "│┃━─╭╰")
+    line = next(li for li in out.splitlines() if li.lstrip().startswith("UTC range"))
+    assert "2022-01-01T08:00:00Z → 2022-02-01T07:00:00Z" in line
+
+
+def test_a_train_only_module_on_the_core_install_names_the_extra(capsys, monkeypatch, tmp_path):
+    import windcam.estimate.pipeline as pipeline
+
+    def missing(*args, **kwargs):
+        raise ModuleNotFoundError("No module named 'ultralytics'", name="ultralytics")
+
+    monkeypatch.setattr(pipeline, "open_estimate_detector", missing)
+    monkeypatch.setattr("windcam.estimate.video.open_estimate_detector", missing)
+    from tests.conftest import TREE_VIDEO, fixture_path
+
+    code, _, err = run(capsys, "estimate", str(fixture_path(TREE_VIDEO)), "--detector", "yolo", "--out",
+                       str(tmp_path / "e"))
+    assert code == 1 and "[train] extra" in err and "ultralytics" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "e").exists()

@@ -44,3 +44,65 @@ def test_render_error_maps_named_settings_to_flags_only():
                            settings=("lst_offset_h",))
     assert render_error(exc) == "f.csv: give the offset in hours (--lst-offset); my_lst_offset_h stays"
     assert render_error(StationDataError("two\nlines  here")) == "two lines here"
+
+
+def test_owned_folder_refuses_a_second_run_while_the_first_holds_it(tmp_path):
+    from windcam._io import owned_folder
+    from windcam.errors import ConfigError
+
+    with owned_folder(tmp_path / "out", outputs=("a.csv",), command="estimate") as stage:
+        with pytest.raises(ConfigError, match=r"another windcam run \(windcam estimate, pid \d+\)"), \
+                owned_folder(tmp_path / "out", outputs=("a.csv",), command="estimate"):
+            pass
+        (stage / "a.csv").write_text("first")
+    assert (tmp_path / "out" / "a.csv").read_text() == "first"
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["a.csv"]  # no lock, no stage left
+
+
+def test_owned_folder_refuses_an_earlier_run_unless_overwrite_then_replaces_it_whole(tmp_path):
+    from windcam._io import owned_folder
+    from windcam.errors import ConfigError
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "a.csv").write_text("old")
+    (out / "scatter.png").write_text("old plot")
+    (out / "mine.txt").write_text("the user's")
+    with pytest.raises(ConfigError, match=r"holds an earlier estimate run \(a.csv, scatter.png\).*\(overwrite\)"), \
+            owned_folder(out, outputs=("a.csv", "scatter.png"), command="estimate"):
+        pass
+    with owned_folder(out, outputs=("a.csv", "scatter.png"), overwrite=True, command="estimate") as stage:
+        (stage / "a.csv").write_text("new")
+        assert (out / "scatter.png").exists()  # the earlier run stays until this one completes
+    assert (out / "a.csv").read_text() == "new" and not (out / "scatter.png").exists()
+    assert (out / "mine.txt").read_text() == "the user's"
+
+
+def test_a_failed_run_leaves_nothing(tmp_path):
+    from windcam._io import owned_folder
+
+    with pytest.raises(RuntimeError), \
+            owned_folder(tmp_path / "new" / "out", outputs=("a.csv",), command="estimate") as stage:
+        (stage / "a.csv").write_text("half")
+        raise RuntimeError
+    assert not (tmp_path / "new" / "out").exists()
+    (tmp_path / "kept").mkdir()
+    (tmp_path / "kept" / "a.csv").write_text("old")
+    with pytest.raises(KeyboardInterrupt), \
+            owned_folder(tmp_path / "kept", outputs=("a.csv",), overwrite=True, command="estimate") as stage:
+        (stage / "a.csv").write_text("half")
+        raise KeyboardInterrupt
+    assert sorted(p.name for p in (tmp_path / "kept").iterdir()) == ["a.csv"]
+    assert (tmp_path / "kept" / "a.csv").read_text() == "old"
+
+
+def test_check_out_file(tmp_path):
+    from windcam._io import check_out_file
+    from windcam.errors import ConfigError
+
+    (tmp_path / "f").write_text("x")
+    assert check_out_file(tmp_path / "new" / "w.csv") == tmp_path / "new" / "w.csv"
+    with pytest.raises(ConfigError, match="is a folder"):
+        check_out_file(tmp_path)
+    with pytest.raises(ConfigError, match="f is a file, so no folder"):
+        check_out_file(tmp_path / "f" / "w.csv")

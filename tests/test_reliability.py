@@ -137,3 +137,58 @@ def test_examples_quickstart_runs_as_shipped(tmp_path):
     assert (examples / "quickstart" / "dataset" / "clips_metadata.csv").is_file()
     per_tree = pd.read_csv(examples / "quickstart" / "site_dataset" / "clips_metadata.csv")
     assert per_tree["crown_id"].nunique() >= 2 and set(per_tree["split"]) == {"train", "val", "test"}
+
+
+def test_two_estimates_into_one_folder_the_second_is_refused_the_first_completes(tmp_path):
+    """Run A holds the folder (stopped mid-run with SIGSTOP, so the timing is certain); run B
+    into the same folder is refused with one line; A then completes with all its files."""
+    from tests.reliability_cases import TREE
+    from windcam._io import LOCK_NAME
+
+    args = ["estimate", str(TREE), "--start-utc", "2024-05-01T12:00:00Z", "--out", "e"]
+    first = start(args, tmp_path)
+    wait_for(lambda: (tmp_path / "e" / LOCK_NAME).exists(), first)
+    first.send_signal(signal.SIGSTOP)
+    try:
+        second = subprocess.run([sys.executable, "-m", "windcam.cli", *args], cwd=tmp_path, capture_output=True,
+                                text=True, timeout=120, check=False)
+    finally:
+        first.send_signal(signal.SIGCONT)
+    assert second.returncode == 2, second.stderr
+    errors = [line for line in second.stderr.splitlines() if line.strip()]
+    assert len(errors) == 1 and "another windcam run (windcam estimate, pid" in errors[0], second.stderr
+    _, err = first.communicate(timeout=120)
+    assert first.returncode == 0, err
+    names = sorted(p.name for p in (tmp_path / "e").iterdir())
+    assert names == ["annotated.mp4", "crowns.json", "crowns.png", "report.html", "segments.csv", "segments.json",
+                     "series.png", "trees.csv"], names
+    assert leftovers(tmp_path) == []
+
+
+def test_an_earlier_estimate_is_kept_unless_overwrite_then_replaced_whole(tmp_path):
+    from tests.reliability_cases import TREE, _station
+
+    _station(tmp_path)
+    base = [sys.executable, "-m", "windcam.cli", "estimate", str(TREE), "--start-utc", "2024-05-01T12:00:00Z",
+            "--no-video", "--out", "e"]
+    scored = subprocess.run([*base, "--station", "wind.csv"], cwd=tmp_path, capture_output=True, text=True,
+                            timeout=120, check=False)
+    assert scored.returncode == 0 and (tmp_path / "e" / "scatter.png").is_file(), scored.stderr
+    again = subprocess.run(base, cwd=tmp_path, capture_output=True, text=True, timeout=120, check=False)
+    assert again.returncode == 2 and "holds an earlier estimate run" in again.stderr and "(--overwrite)" in again.stderr
+    replaced = subprocess.run([*base, "--overwrite"], cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                              check=False)
+    assert replaced.returncode == 0, replaced.stderr
+    assert not (tmp_path / "e" / "scatter.png").exists()  # the earlier run's plot went with it
+    assert "station_wind_kmh" not in pd.read_csv(tmp_path / "e" / "segments.csv").columns
+
+
+def test_ctrl_c_says_so_in_one_line_and_leaves_nothing(tmp_path):
+    args = ["sim", "--days", "3", "--minutes", "0.2", "--size", "320x180", "--out", "sim"]
+    proc = start(args, tmp_path)
+    wait_for(lambda: any(TEMP_MARK in p.name and p.suffix == ".mp4" for p in tmp_path.rglob("*")), proc)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and "Traceback" not in err
+    assert err.splitlines()[-1] == "interrupted (Ctrl-C); temporary files were removed"
+    assert leftovers(tmp_path) == []

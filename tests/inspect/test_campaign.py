@@ -36,7 +36,10 @@ def test_cli_prints_the_table_and_json(tiny_sim, capsys):
     doc = json.loads(capsys.readouterr().out)
     assert len(doc["sessions"]) == 2 and "spearman_flow_wind" in doc
     assert main(["inspect", "sim", str(tiny_sim)]) == 0
-    assert "Spearman" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "Spearman" in out
+    header = next(line for line in out.splitlines() if line.lstrip().startswith("video"))
+    assert "…" not in out and "displacement peak hz" in header and "blockiness" in header  # off a terminal: whole
 
 
 def test_not_a_sim_folder(tmp_path):

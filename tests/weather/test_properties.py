@@ -15,7 +15,7 @@ from windcam.weather.eccc import parse_bulk_hourly_text
 from windcam.weather.geomet import parse_geojson, parse_geomet_csv, parse_swob_xml
 from windcam.weather.plain import parse_plain_csv, write_plain_csv
 from windcam.weather.readers import parse_station_bytes, read_station_file
-from windcam.weather.series import StationInfo, WindSeries
+from windcam.weather.series import MAX_WIND_KMH, StationInfo, WindSeries
 
 REAL = sorted(p for p in ECCC.glob("*") if p.suffix in (".csv", ".xml", ".geojson"))
 DAILY = {"en_climate_daily_BC_1096453_2022_P1D.csv", "en_climate_daily_ON_6106001_2019_P1D.csv"}
@@ -112,7 +112,7 @@ def test_mutated_real_files(path, ops):
 
 
 flags = st.sampled_from(["", "E", "M", "NA", "‡", "T"])
-finite_or_nan = st.one_of(st.just(float("nan")), st.floats(0, 500, allow_nan=False, width=64))
+finite_or_nan = st.one_of(st.just(float("nan")), st.floats(0, MAX_WIND_KMH, allow_nan=False, width=64))
 
 
 @st.composite
@@ -172,3 +172,22 @@ def test_geojson_numbers_beyond_int64_and_float_are_read_or_missing():
     wind = parse_geojson(doc, source="big").wind_kmh
     # negative: missing; 2**64 km/h is a float (the series keeps it); beyond any float: missing
     assert np.isnan(wind[0]) and wind[1] == float(2**64) and np.isnan(wind[2]) and wind[3] == 12
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(-1e4, 1e4, allow_nan=False), st.floats(-720, 720, allow_nan=False)),
+                min_size=1, max_size=30))
+def test_implausible_values_are_excluded_and_counted(tmp_path_factory, rows):
+    """Speeds outside 0–408 km/h and directions outside 0–360° never reach a label; each
+    row holding one is flagged and counted, and the plausible values beside it stay."""
+    out = tmp_path_factory.mktemp("bounds") / "s.csv"
+    lines = [f"2024-01-01T{k // 60:02d}:{k % 60:02d}:00Z,{w!r},,{d!r}" for k, (w, d) in enumerate(rows)]
+    out.write_text("time_utc,wind_kmh,gust_kmh,dir_deg\n" + "\n".join(lines) + "\n")
+    s = read_station_file(out)
+    wind, direction = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+    bad_wind = (wind < 0) | (wind > MAX_WIND_KMH)
+    bad_dir = (direction < 0) | (direction > 360)
+    assert s.summary()["implausible"] == int((bad_wind | bad_dir).sum())
+    assert np.isnan(s.wind_kmh[bad_wind]).all()
+    np.testing.assert_allclose(s.wind_kmh[~bad_wind], wind[~bad_wind], rtol=1e-12)
+    np.testing.assert_allclose(s.data["dir_deg"].to_numpy()[~bad_dir], direction[~bad_dir], rtol=1e-12)

@@ -8,7 +8,7 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated, Any, Optional
 
 import typer
 from rich.console import Console
@@ -16,8 +16,26 @@ from rich.console import Console
 from windcam.errors import ConfigError, WindcamError
 from windcam.progress import Progress, ProgressUpdate
 
-console = Console()
-err_console = Console(stderr=True)
+
+def _console(*, stderr: bool = False) -> Console:
+    """A rich console; outside a terminal (a pipe, a log file) its lines are never wrapped."""
+    found = Console(stderr=stderr)
+    return found if found.is_terminal else Console(stderr=stderr, soft_wrap=True, width=100_000)
+
+
+console = _console()
+err_console = _console(stderr=True)
+
+
+def print_table(table: Any) -> None:
+    """A rich table on stdout: boxed on a terminal, plain aligned columns elsewhere."""
+    if not console.is_terminal:
+        table.box = None
+        table.expand = False
+        if table.title:
+            console.print(table.title, highlight=False)
+            table.title = None
+    console.print(table)
 state = {"debug": False}
 
 #: Library setting names → the command-line flag a user types for them.
@@ -106,5 +124,6 @@ def progress_display(title: str, *, transient: bool = False, line_every_s: float
 
 #: The options of a command that scores its estimates against a weather station.
 StationOption = Annotated[Optional[list[Path]], typer.Option(
-    "--station", help="Station file(s), repeat the option per file: labels, metrics and plots against them.")]
+    "--station", help="Station file(s), several after one flag (--station eccc/*.csv) or the flag repeated: labels, "
+                      "metrics and plots against them.")]
 LstOffsetOption = Annotated[Optional[float], typer.Option("--lst-offset", help="LST offset of the station files, h.")]

@@ -15,8 +15,8 @@ def calibrate(
     runs: Annotated[list[Path], typer.Argument(help="Folders of earlier `windcam estimate` runs (uncalibrated, "
                                                     "with UTC times) of one site and one motion model.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="The calibration file to write (JSON).")],
-    station: Annotated[Optional[list[Path]], typer.Option("--station", help="Station file(s) of the site; repeat "
-                                                                            "the option per file.")] = None,
+    station: Annotated[Optional[list[Path]], typer.Option(
+        "--station", help="Station file(s) of the site, several after one flag or the flag repeated.")] = None,
     fit_days: Annotated[Optional[int], typer.Option("--fit-days", min=1, help="Fit on the first N recording days "
                                                                              "(chronological) and score on the "
                                                                              "rest; default: the first half.")
@@ -31,7 +31,7 @@ def calibrate(
     if out.is_dir():
         raise ConfigError(f"--out {out} is a folder; name the calibration file to write (e.g. {out / 'cal.json'})")
     if not station:
-        raise ConfigError("calibrate needs the site's station file(s): --station FILE (repeat per file)")
+        raise ConfigError("calibrate needs the site's station file(s): --station FILE...")
     result = calibrate_runs(list(runs), [str(p) for p in station], fit_days=fit_days, lst_offset_h=lst_offset)
     write_json_atomic(out, result.calibration.to_dict())
     info, held = result.calibration.info, result.held_out

@@ -17,12 +17,12 @@ _WEIGHTS = "Detector: 'default' (shipped YOLOv8n), 'vegetation' (no weights), a 
 
 
 def _detect_config(config: Path | None, **overrides: object):  # -> DetectConfig
-    from windcam.config import load_config
+    from windcam.config import load_config, validate_config
     from windcam.detect import DetectConfig
 
     cfg = load_config(config, DetectConfig) if config else DetectConfig()
     update = {k: v for k, v in overrides.items() if v is not None}
-    return cfg.model_validate({**cfg.model_dump(), **update}) if update else cfg
+    return validate_config(DetectConfig, {**cfg.model_dump(), **update}, source="the command line") if update else cfg
 
 
 @app.command()
@@ -44,9 +44,10 @@ def frames(
 
     if every is not None and fps is not None:
         raise ConfigError("give --every or --fps, not both")
-    every_s = 1.0 / fps if fps else every if every else 5.0
-    if every_s <= 0:
-        raise ConfigError(f"--every / --fps must be positive, got {every_s}")
+    for flag, value in (("--every", every), ("--fps", fps)):
+        if value is not None and not value > 0:  # NaN too
+            raise ConfigError(f"{flag} must be positive, got {value:g}")
+    every_s = 1.0 / fps if fps is not None else every if every is not None else 5.0
     if start_utc is not None and len(videos) != 1:
         raise ConfigError("--start-utc applies to one video; name the others by their start time")
     starts = [start_time_for(v, explicit={v.name: start_utc} if start_utc else None) for v in videos]

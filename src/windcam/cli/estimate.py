@@ -51,6 +51,8 @@ def estimate(
                                                                               "before fusion.")] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="EstimateConfig YAML.")] = None,
     no_video: Annotated[bool, typer.Option("--no-video", help="Skip annotated.mp4.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an earlier estimate in --out whole.")
+                         ] = False,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1,
                                                    help="Local Dask workers, one video each.")] = None,
     scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Running Dask scheduler address.")] = None,
@@ -75,7 +77,7 @@ def estimate(
             moving_model=moving_model, crowns=crowns,
             detector=detector, detector_backend=detector_backend, backend=model_backend, cfg=cfg, start_utc=start_utc,
             annotate=not no_video, station=[str(p) for p in station] if station else None, lst_offset_h=lst_offset,
-            calibration=calibration)
+            calibration=calibration, overwrite=overwrite)
     for result in results:
         s = result.segments
         ok = s["n_trees"] > 0

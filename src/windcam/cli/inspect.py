@@ -10,7 +10,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from windcam.cli._common import console
+from windcam.cli._common import console, print_table
 from windcam.errors import ConfigError
 
 app = typer.Typer(help="Inspect footage: crown motion, camera shake, background motion, colour, compression.",
@@ -61,7 +61,7 @@ def inspect_motion_cmd(
         table.add_row(f, *(_fmt(getattr(c, f)) for c in report.crowns))
     for f in ("background_over_crown", "camera_path_std_px", "sky_blue_minus_red", "blockiness"):
         table.add_row(f, _fmt(getattr(report, f)), *[""] * (len(report.crowns) - 1))
-    console.print(table)
+    print_table(table)
 
 
 @app.command("sim")
@@ -89,7 +89,7 @@ def inspect_sim_cmd(
         table.add_column(c.replace("_", " "))
     for r in rows:
         table.add_row(*(_fmt(r[c]) for c in cols))
-    console.print(table)
+    print_table(table)
     console.print(f"Spearman rho (2.7 s window crown flow vs true wind): {result.spearman:.3f}")
     misses = check_realism(result)
     for line in misses:

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from windcam.cli._common import LstOffsetOption, StationOption, console, progress_display
+from windcam.cli._common import LstOffsetOption, StationOption, console, print_table, progress_display
 from windcam.errors import ConfigError
 
 
@@ -23,7 +23,7 @@ def models() -> None:
         for task in e.tasks:
             table.add_row(name, task, str(e.in_channels), f"{parameter_count(create_model(name, task=task)):,}",
                           e.summary)
-    console.print(table)
+    print_table(table)
 
 
 def train(

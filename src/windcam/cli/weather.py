@@ -10,7 +10,7 @@ from typing import Annotated, Optional
 import typer
 from rich.table import Table
 
-from windcam.cli._common import console, err_console, progress_display
+from windcam.cli._common import console, err_console, print_table, progress_display
 from windcam.errors import ConfigError
 
 app = typer.Typer(help="Weather-station data: read, inspect, convert, download.", no_args_is_help=True)
@@ -59,6 +59,11 @@ def _summary_table(summary: dict[str, object]) -> Table:
                   f"{gaps} longer than {limit} (longest {_duration(float(summary['longest_gap_s']))}, "  # type: ignore[arg-type]
                   f"first {summary['gap_list'][0][0]} → {summary['gap_list'][0][1]})")  # type: ignore[index]
     table.add_row("calm", f"{summary['calm']} ({summary['calm_pct']:.1f} % of valid)")
+    if summary.get("implausible"):
+        from windcam.weather.series import MAX_WIND_KMH
+
+        table.add_row("implausible", f"{summary['implausible']} rows excluded (speeds outside 0-{MAX_WIND_KMH:g} "
+                      "km/h, directions outside 0-360°)")
     table.add_row("mean wind", _fmt(summary["mean_wind_kmh"], " km/h"))
     table.add_row("max wind", _fmt(summary["max_wind_kmh"], " km/h"))
     if "plot" in summary:
@@ -88,7 +93,7 @@ def weather_show(
     if as_json:
         console.print_json(json.dumps(summary))
         return
-    console.print(_summary_table(summary))
+    print_table(_summary_table(summary))
 
 
 @app.command("parse")
@@ -99,9 +104,11 @@ def weather_parse(
     config: ConfigOpt = None,
 ) -> None:
     """Write the normalised UTC series as time_utc,wind_kmh,gust_kmh,dir_deg,flag."""
+    from windcam._io import check_out_file
     from windcam.weather import read_station_files, write_plain_csv
 
     cfg = _weather_config(config, lst_offset)
+    check_out_file(out, what="CSV")
     series = read_station_files(files, lst_offset_h=cfg.lst_offset_h)
     write_plain_csv(series, out)
     err_console.print(f"wrote {len(series)} rows to {out}")

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from windcam._io import write_json_atomic, write_text_atomic
+from windcam._io import owned_folder, write_json_atomic, write_text_atomic
 from windcam.errors import VideoError
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.pipeline import Crowns, iter_estimates, open_crowns, open_estimate_detector, uses_crown_map
@@ -30,7 +30,12 @@ from windcam.weather.series import WindSeries
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["EstimateResult", "estimate_video", "estimate_videos"]
+__all__ = ["ESTIMATE_OUTPUTS", "EstimateResult", "estimate_video", "estimate_videos"]
+
+#: Every file an estimate run writes into its folder: what ``overwrite`` replaces whole, and
+#: what marks a folder as holding an earlier run.
+ESTIMATE_OUTPUTS = ("segments.csv", "trees.csv", "segments.json", "crowns.json", "report.html", "series.png",
+                    "crowns.png", "scatter.png", "annotated.mp4")
 
 
 @dataclass(frozen=True)
@@ -80,7 +85,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
                    cfg: EstimateConfig | None = None, crowns: str | Path | None = None,
                    start_utc: str | None = None, annotate: bool = True, station: list[str] | None = None,
                    lst_offset_h: float | None = None, calibration: str | Path | None = None,
-                   progress: Progress | None = None) -> EstimateResult:
+                   overwrite: bool = False, progress: Progress | None = None) -> EstimateResult:
     """Estimate the wind of every segment of ``video``; write the outputs into ``out``.
 
     ``model`` is a shipped motion model (``default``, ``default-grey``, ``default-moving``)
@@ -92,6 +97,11 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     gathered over the video (``cfg.crowns``; :mod:`windcam.estimate.crowns`) and a moving
     camera's from per-segment SORT. ``calibration`` (a ``windcam calibrate`` file fitted to
     ``model``) maps each tree's reading to the site's station before fusion.
+
+    ``out`` is owned by this run (:func:`windcam._io.owned_folder`): a second run into it
+    at the same time is refused, and so is a folder holding an earlier run's outputs
+    (:data:`ESTIMATE_OUTPUTS`) unless ``overwrite``; the outputs appear together at the end,
+    and a failed run leaves none.
     """
     from windcam._io import check_out_folder
 
@@ -113,13 +123,28 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     total = spec.count(info.duration_s) if math.isfinite(info.duration_s) else None
     if total == 0:
         raise VideoError(f"{video} lasts {info.duration_s:.2f} s, shorter than one {spec.clip_s} s segment")
-    if station:
-        series = _check_station(video, station, start, info.duration_s, lst_offset_h)  # before the first frame
+    series = _check_station(video, station, start, info.duration_s, lst_offset_h) if station else None  # before
+    # the first frame is decoded
     timer = StageTimer()
+    with owned_folder(out, outputs=ESTIMATE_OUTPUTS, overwrite=overwrite, command="estimate") as stage:
+        segments, trees, metrics = _estimate_into(stage, video, main=main, moving=moving, det=det, cfg=cfg,
+                                                  crowns=crowns, annotate=annotate, start=start, total=total,
+                                                  info=info, station=series,
+                                                  detector=detector, timer=timer, progress=progress)
+    logger.info("stage seconds: %s", {k: round(v, 2) for k, v in timer.seconds.items()})
+    return EstimateResult(video, out, segments, trees, dict(timer.seconds), metrics)
+
+
+def _estimate_into(out: Path, video: Path, *, main: MotionModel, moving: MotionModel | None, det,
+                   cfg: EstimateConfig, crowns: str | Path | None, annotate: bool, start, total: int | None, info,
+                   station: WindSeries | None, detector: str | Path, timer: StageTimer,
+                   progress: Progress | None) -> tuple[pd.DataFrame, pd.DataFrame, dict | None]:
+    """Both passes over ``video`` (crowns, then segments) and every output written into ``out``
+    (the run's staging folder): the segment and tree tables and the station's scores."""
+    spec = main.spec
     with timer("survey"):
         found = open_crowns(video, spec, det, cfg, given=crowns, frame_wh=(info.width, info.height),
                             tick=lambda k: progress and progress(ProgressUpdate("crown map", k, total)))
-    out.mkdir(parents=True, exist_ok=True)
     seg_rows, tree_rows, first_frame = _read_segments(video, out, main=main, moving=moving, det=det, cfg=cfg,
                                                       crowns=found, annotate=annotate, start=start, total=total,
                                                       frame_wh=(info.width, info.height), timer=timer,
@@ -130,8 +155,8 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
                                              "occluded", "occluder_share", "clipped"])
     metrics = None
     columns = ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]
-    if station:
-        segments, metrics = _with_station(segments, series, start, spec.clip_s)
+    if station is not None:
+        segments, metrics = _with_station(segments, station, start, spec.clip_s)
         columns.append("station_wind_kmh")
     write_text_atomic(out / "segments.csv", segments[columns].to_csv(index=False, lineterminator="\n"))
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
@@ -149,8 +174,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
         frame = survey.first_frames[crown_doc["window"]] if survey is not None and survey.first_frames else \
             first_frame
         _report(out, meta, segments, trees, metrics, crown_doc, frame)
-    logger.info("stage seconds: %s", {k: round(v, 2) for k, v in timer.seconds.items()})
-    return EstimateResult(video, out, segments, trees, dict(timer.seconds), metrics)
+    return segments, trees, metrics
 
 
 def _read_segments(video: Path, out: Path, *, main: MotionModel, moving: MotionModel | None, det,
@@ -185,12 +209,35 @@ def _read_segments(video: Path, out: Path, *, main: MotionModel, moving: MotionM
         if writer is not None:
             writer.abort()
         raise
+    if not seg_rows:
+        if writer is not None:
+            writer.abort()
+        raise VideoError(f"{video} holds no complete {spec.clip_s} s segment")
     if writer is not None:
         with timer("write"):
             writer.close()
-    if not seg_rows:
-        raise VideoError(f"{video} holds no complete {spec.clip_s} s segment")
-    return seg_rows, tree_rows, first_frame
+    return seg_rows + _missing_rows(video, seg_rows, total, spec.clip_s, start), tree_rows, first_frame
+
+
+def _missing_rows(video: Path, seg_rows: list[dict], total: int | None, clip_s: float, start) -> list[dict]:
+    """Rows for the segments the container promises (``total``, from its duration) that the
+    stream never delivered — a truncated or damaged file — each with that reason, and a
+    warning; none when the video held all of them."""
+    if total is None or len(seg_rows) >= total:
+        return []
+    ends_s = seg_rows[-1]["t_start_s"] + clip_s
+    logger.warning("%s: the video ends after %.1f s, but its container promises %d segments of %g s: %d were never "
+                   "decoded (a truncated or damaged file?)", video, ends_s, total, clip_s, total - len(seg_rows))
+    reason = f"not in the file: the video ends after {ends_s:.1f} s (truncated or damaged)"
+    rows = []
+    for k in range(len(seg_rows), total):
+        a = seg_rows[-1]["t_start_s"] + (k - len(seg_rows) + 1) * clip_s
+        when = start + pd.to_timedelta([a, a + clip_s], unit="s") if start is not None else None
+        rows.append({"segment": seg_rows[-1]["segment"] + k - len(seg_rows) + 1,
+                     "t_start_utc": iso_utc_array(when)[0] if when is not None else "",
+                     "t_end_utc": iso_utc_array(when)[1] if when is not None else "", "t_start_s": round(a, 4),
+                     "wind_kmh": np.nan, "lo_kmh": np.nan, "hi_kmh": np.nan, "n_trees": 0, "reason": reason})
+    return rows
 
 
 def _crown_doc(video: Path, crowns: Crowns, clip_s: float, frame_wh: tuple[int, int]) -> dict:

@@ -59,7 +59,9 @@ def dataset_flow_features(root: str | Path, split: str) -> pd.DataFrame:
     from windcam.dataset.flow import flow_path
 
     root = Path(root)
-    meta = pd.read_csv(root / "clips_metadata.csv")
+    from windcam.dataset.layout import read_clips_metadata
+
+    meta = read_clips_metadata(root)
     meta = meta[meta["split"] == split].reset_index(drop=True)
     values = []
     for row in meta.itertuples():

@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 from scipy.special import softmax
 
 from windcam._io import write_json_atomic, write_text_atomic
@@ -37,7 +36,9 @@ def predict_split(backend: Any, ds: ClipDataset, *, batch: int = 32, progress: P
 
 def _train_summary(root: Path, bins: tuple[float, ...]) -> tuple[np.ndarray, float]:
     """Class frequencies and mean wind of the dataset's training split (the baselines)."""
-    meta = pd.read_csv(root / "clips_metadata.csv")
+    from windcam.dataset.layout import read_clips_metadata
+
+    meta = read_clips_metadata(root)
     train = meta[meta["split"] == "train"]["wind_kmh"].to_numpy(float)
     if train.size == 0:
         raise ValueError(f"{root}: no training clips to compute the baselines from")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -11,9 +12,15 @@ from windcam.errors import TrackError
 
 __all__ = ["format_rows", "iter_frames", "read_mot"]
 
+logger = logging.getLogger(__name__)
+
 
 def read_mot(path: str | Path) -> np.ndarray:
-    """All rows of a MOT file as float64 (n, ≥7); an empty file gives (0, 10)."""
+    """The rows of a MOT file as float64 (n, ≥7) that hold a box; an empty file gives (0, 10).
+
+    A row whose box is not finite or has no area (``w`` or ``h`` ≤ 0, NaN) or whose
+    confidence is not finite is left out, and the count is logged as a warning naming the
+    file: a tracker fed such boxes would write NaN or negative tracks."""
     path = Path(path)
     if not path.is_file():
         raise TrackError(f"detections file {path} does not exist")
@@ -27,7 +34,14 @@ def read_mot(path: str | Path) -> np.ndarray:
         raise TrackError(f"{path}: expected at least 7 columns (frame,id,x,y,w,h,conf), got {rows.shape[1]}")
     if np.any(rows[:, 0] < 1) or np.any(rows[:, 0] != np.round(rows[:, 0])):
         raise TrackError(f"{path}: frame numbers must be whole numbers from 1")
-    return rows
+    box = rows[:, 2:7]
+    ok = np.isfinite(box).all(axis=1) & (rows[:, 4] > 0) & (rows[:, 5] > 0)
+    if not ok.all():
+        first = int(np.flatnonzero(~ok)[0])
+        logger.warning("%s: %d of %d rows left out: a box needs finite x, y, confidence and a width and height "
+                       "above 0 (first: row %d, w %g, h %g)", path, int((~ok).sum()), len(rows), first + 1,
+                       rows[first, 4], rows[first, 5])
+    return rows[ok]
 
 
 def iter_frames(rows: np.ndarray, last_frame: int | None = None) -> Iterator[tuple[int, np.ndarray, np.ndarray]]:

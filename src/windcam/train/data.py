@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from windcam.clips import ClipSpec, class_ids
 from windcam.dataset.flow import flow_path, read_flow_info
@@ -76,8 +75,9 @@ class ClipDataset:
     def __init__(self, root: str | Path, split: str, norm: Norm, *, task: str, bins_kmh: tuple[float, ...],
                  flow_source: str = "stored", limit: int | None = None) -> None:
         self.root = Path(root)
-        meta = pd.read_csv(self.root / "clips_metadata.csv")
-        self.meta = meta[meta["split"] == split].reset_index(drop=True)
+        from windcam.dataset.layout import read_clips_metadata
+
+        self.meta = read_clips_metadata(self.root, split=split, check_files=True)
         if limit is not None:
             self.meta = self.meta.iloc[:limit].reset_index(drop=True)
         if self.meta.empty:

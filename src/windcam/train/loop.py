@@ -329,9 +329,11 @@ def train(cfg: TrainConfig, out: str | Path, *, base_dir: str | Path = ".", resu
     from windcam.train.plots import plot_history
 
     root = (Path(base_dir) / cfg.dataset).resolve()
-    out = Path(out)
+    from windcam._io import check_out_folder
+
+    out = check_out_folder(out, what="training run")
+    run = _Run(cfg, root, out, Path(base_dir))  # reads the dataset: nothing is written before it is found sound
     out.mkdir(parents=True, exist_ok=True)
-    run = _Run(cfg, root, out, Path(base_dir))
     if resume:
         if not (out / "last.safetensors").is_file():
             raise CheckpointError(f"nothing to resume: {out / 'last.safetensors'} does not exist")

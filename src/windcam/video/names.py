@@ -80,6 +80,17 @@ def unmatched_keys(paths: list[Path], explicit: Mapping[str, str], *, base_dir: 
     return [k for k in explicit if k not in used]
 
 
+def _as_utc(ts: pd.Timestamp, what: str) -> pd.Timestamp:
+    """``ts`` in UTC; one without a time zone is taken as UTC, with a warning that says so."""
+    if ts.tzinfo is not None:
+        return ts.tz_convert("UTC")
+    import logging
+
+    logging.getLogger(__name__).warning("%s has no time zone; taken as UTC (write it with Z or an offset, e.g. "
+                                        "2024-05-01T09:35:12Z or 2024-05-01T05:35:12-04:00)", what)
+    return ts.tz_localize("UTC")
+
+
 def start_time_for(path: str | Path, *, explicit: Mapping[str, str] | None = None,
                    pattern: str | None = None, base_dir: str | Path = ".") -> pd.Timestamp:
     """A video's UTC start: ``explicit[key]`` (key = its file name, or its path relative to
@@ -92,7 +103,7 @@ def start_time_for(path: str | Path, *, explicit: Mapping[str, str] | None = Non
             ts = pd.Timestamp(value)
         except ValueError:
             raise VideoError(f"{path}: start time {value!r} is not an ISO-8601 instant") from None
-        return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+        return _as_utc(ts, f"{path}: start time {value!r}")
     sidecar = path.with_suffix(".json")
     if sidecar.is_file():
         try:
@@ -100,7 +111,7 @@ def start_time_for(path: str | Path, *, explicit: Mapping[str, str] | None = Non
             ts = pd.Timestamp(value)
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise VideoError(f"{sidecar}: expected {{\"start_utc\": \"<ISO-8601>\"}} ({exc})") from None
-        return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+        return _as_utc(ts, f"{sidecar}: start_utc {value!r}")
     return parse_start_utc(path.name, pattern=pattern)
 
 
@@ -118,7 +129,7 @@ def start_or_none(path: str | Path, start_utc: str | None = None) -> pd.Timestam
         if pd.isna(ts):
             raise ConfigError(f"start_utc {start_utc!r} is not a time (e.g. 2024-05-01T09:35:12Z)",
                               settings=("start_utc",))
-        return ts.tz_localize("UTC") if ts.tzinfo is None else ts.tz_convert("UTC")
+        return _as_utc(ts, f"start_utc {start_utc!r}")
     try:
         return start_time_for(path)
     except VideoError:

@@ -45,6 +45,8 @@ def probe(path: str | Path) -> VideoInfo:
     with _open(path) as c:
         if not c.streams.video:
             raise VideoError(f"{path}: no video stream")
+        if c.format.name == "image2" or c.format.name.endswith("_pipe"):
+            raise VideoError(f"{path}: is a still image ({c.format.name}), not a video")
         s = c.streams.video[0]
         rate = s.average_rate or s.base_rate or 0
         dur = float(s.duration * s.time_base) if s.duration is not None and s.time_base else float("nan")

@@ -63,7 +63,6 @@ def parse_plain_csv(text: str, *, source: str = "<csv>") -> WindSeries:
         return values
 
     wind = numbers("wind_kmh")
-    wind[wind < 0] = np.nan
     index = pd.DatetimeIndex(times, name="time_utc").as_unit("ns")
     data = pd.DataFrame(
         {"wind_kmh": wind, "gust_kmh": numbers("gust_kmh"), "dir_deg": numbers("dir_deg"),

@@ -11,7 +11,7 @@ from windcam.errors import StationDataError
 from windcam.weather.eccc import decode_bytes, parse_bulk_hourly_text
 from windcam.weather.geomet import parse_geojson, parse_geomet_csv, parse_swob_xml
 from windcam.weather.plain import parse_plain_csv
-from windcam.weather.series import WindSeries, concat_series, reader_guard
+from windcam.weather.series import WindSeries, concat_series, exclude_implausible, reader_guard
 
 logger = logging.getLogger(__name__)
 
@@ -29,8 +29,10 @@ def parse_station_bytes(raw: bytes, *, source: str, lst_offset_h: float | None =
     ------
     StationDataError
         For anything that is not a readable station file; no other exception escapes.
+
+    Physically implausible values are excluded and flagged (:func:`~windcam.weather.series.exclude_implausible`).
     """
-    return _dispatch(raw, source=source, lst_offset_h=lst_offset_h)
+    return exclude_implausible(_dispatch(raw, source=source, lst_offset_h=lst_offset_h))
 
 
 @reader_guard

@@ -27,7 +27,10 @@ __all__ = [
     "COLUMNS",
     "StationInfo",
     "WindSeries",
+    "IMPLAUSIBLE",
+    "MAX_WIND_KMH",
     "concat_series",
+    "exclude_implausible",
     "infer_cadence",
     "reader_guard",
     "sort_unique",
@@ -35,6 +38,13 @@ __all__ = [
 
 #: Columns of :attr:`WindSeries.data`, in order.
 COLUMNS = ("wind_kmh", "gust_kmh", "dir_deg", "flag")
+
+#: The highest wind speed a station can have measured, km/h: the world record gust, 113 m/s
+#: (408 km/h, Barrow Island, 1996; WMO). Speeds and gusts above it, or below 0, are not wind.
+MAX_WIND_KMH = 408.0
+
+#: The ``flag`` of a row whose value(s) :func:`exclude_implausible` set to NaN.
+IMPLAUSIBLE = "implausible"
 
 
 @dataclass(frozen=True)
@@ -140,6 +150,11 @@ class WindSeries:
         return int((self.wind_kmh == 0).sum())
 
     @property
+    def n_implausible(self) -> int:
+        """Rows with a physically implausible value, excluded (:func:`exclude_implausible`)."""
+        return int((self.data["flag"] == IMPLAUSIBLE).sum())
+
+    @property
     def n_estimated(self) -> int:
         """Rows flagged ``E`` (estimated)."""
         return int((self.data["flag"] == "E").sum())
@@ -214,6 +229,7 @@ class WindSeries:
             "calm": self.n_calm,
             "calm_pct": 100.0 * self.n_calm / valid.size if valid.size else 0.0,
             "estimated": self.n_estimated,
+            "implausible": self.n_implausible,
             "mean_wind_kmh": float(valid.mean()) if valid.size else None,
             "max_wind_kmh": float(valid.max()) if valid.size else None,
         }
@@ -350,6 +366,29 @@ def sort_unique(frame: pd.DataFrame, *, source: str) -> pd.DataFrame:
             f"{source}: {len(clash)} instant(s) with different values, first at {first}"
         )
     return frame[~frame.index.duplicated(keep="first")]
+
+
+def exclude_implausible(series: WindSeries) -> WindSeries:
+    """``series`` with each physically implausible value set to NaN and its row flagged
+    :data:`IMPLAUSIBLE`: a speed or gust below 0 or above :data:`MAX_WIND_KMH`, a direction
+    outside 0–360°. The count is logged as a warning naming the files; ``weather show``
+    reports it."""
+    data = series.data
+    bad = {"wind_kmh": ~data["wind_kmh"].between(0.0, MAX_WIND_KMH) & data["wind_kmh"].notna(),
+           "gust_kmh": ~data["gust_kmh"].between(0.0, MAX_WIND_KMH) & data["gust_kmh"].notna(),
+           "dir_deg": ~data["dir_deg"].between(0.0, 360.0) & data["dir_deg"].notna()}
+    rows = bad["wind_kmh"] | bad["gust_kmh"] | bad["dir_deg"]
+    if not rows.any():
+        return series
+    data = data.copy()
+    for column, mask in bad.items():
+        data.loc[mask, column] = np.nan
+    data.loc[rows, "flag"] = IMPLAUSIBLE
+    first = data.index[rows.to_numpy()][0]
+    logger.warning("%s: %d rows hold physically implausible values (speeds outside 0-%g km/h, directions outside "
+                   "0-360 degrees; first at %s), excluded", ", ".join(series.station.files) or "station data",
+                   int(rows.sum()), MAX_WIND_KMH, iso_utc(first))
+    return dataclasses.replace(series, data=data)
 
 
 def concat_series(parts: Sequence[WindSeries]) -> WindSeries:
