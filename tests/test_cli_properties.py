@@ -41,6 +41,7 @@ COMMANDS: dict[tuple[str, ...], tuple[list[str], list[str]]] = {
                                 "windcam.weather.fetch.fetch_geomet_hourly"]),
     ("calibrate",): (["{tmp}"], ["windcam.calibrate.calibrate_runs"]),
     ("bench",): ([], ["windcam.bench.run_bench"]),
+    ("watch",): (["{tmp}"], ["windcam.watch.run._loop"]),
 }
 
 

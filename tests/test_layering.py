@@ -11,7 +11,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "windcam"
 #: The packages a user's estimate runs through: none may import windcam.train or windcam.sim.
 INFERENCE = ("estimate", "predict", "calibrate", "detect", "track", "models", "clips", "features", "video",
-             "weather")
+             "weather", "watch")
 
 
 def _imports(path: Path) -> set[str]:

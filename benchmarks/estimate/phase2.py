@@ -41,17 +41,14 @@ from windcam.bench.phase2 import (
     segment_table,
     sweep,
 )
+from windcam.bench.report import ROWS as TABLE_ROWS
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.pipeline import open_estimate_detector
 
 C_MIN = 0.4
 SWEEP = (0.3, 0.4, 0.5, 0.6, 0.7)
-ROWS = [("per tree, grey only", "tree", "grey_kmh", ""), ("per tree, + flow", "tree", "flow_kmh", ""),
-        ("central crown only, + flow", "central", "flow_kmh", ""),
-        ("segment mean, + flow", "segment", "flow_kmh", "mean"),
-        ("segment weighted, + flow", "segment", "flow_kmh", "weighted"),
-        ("segment max, + flow", "segment", "flow_kmh", "max"),
-        ("segment weighted, grey only", "segment", "grey_kmh", "weighted")]
+#: Table 5.4's rows (windcam.bench.report, their one owner) this benchmark's two models read.
+ROWS = [row for row in TABLE_ROWS if row[2] in ("grey_kmh", "flow_kmh")]
 
 
 def _fmt(iv: dict | None) -> str:

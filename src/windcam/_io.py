@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any
 
 __all__ = ["IMAGE_FORMATS", "LOCK_NAME", "atomic_path", "check_image_path", "check_out_file", "check_out_folder",
-           "commit_temp", "owned_folder", "pyplot", "save_figure_atomic", "target_of_temp", "temp_path_for",
+           "commit_temp", "folder_lock", "json_safe",
+           "owned_folder", "pyplot", "save_figure_atomic", "target_of_temp", "temp_path_for",
            "write_bytes_atomic", "write_json_atomic", "write_text_atomic"]
 
 #: Every temporary file windcam makes ends with this (after the real suffix's stem).
@@ -97,6 +98,19 @@ def _lock(folder: Path, command: str) -> int:
             os.ftruncate(fd, 0)
             os.write(fd, f"windcam {command}, pid {os.getpid()}".encode())
             return fd
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | Path, command: str) -> Iterator[Path]:
+    """Hold ``folder``'s lock (:func:`owned_folder`'s) while a long-running command appends to
+    it (``windcam watch``): a second run into it is refused; nothing is staged."""
+    folder = Path(folder)
+    fd = _lock(folder, command)
+    try:
+        yield folder
+    finally:
+        (folder / LOCK_NAME).unlink(missing_ok=True)
         os.close(fd)
 
 
@@ -248,6 +262,20 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
 def write_text_atomic(path: str | Path, text: str, *, encoding: str = "utf-8") -> Path:
     """Write ``text`` to ``path`` atomically (no newline translation)."""
     return write_bytes_atomic(path, text.encode(encoding))
+
+
+def json_safe(obj: object) -> object:
+    """``obj`` with every non-finite float (NaN: no estimate) as None, nested in dicts and
+    lists, so its JSON is standard (``null``)."""
+    import math
+
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [json_safe(v) for v in obj]
+    return obj
 
 
 def write_json_atomic(path: str | Path, obj: object) -> Path:

@@ -64,9 +64,10 @@ def test_segments_without_trees_say_why(tiny_motion_model, tmp_path):
     from windcam.video.writer import VideoWriter
 
     path = tmp_path / "20240601T120000Z_sky.mp4"
+    sky = np.linspace([120, 150, 200], [170, 200, 240], 96).astype(np.uint8)[:, None, :].repeat(160, axis=1)
     with VideoWriter(path, width=160, height=96, fps=10) as w:
         for _ in range(30):
-            w.write(np.full((96, 160, 3), (150, 180, 230), np.uint8))
+            w.write(sky)
     estimate_video(path, tmp_path / "e", model=tiny_motion_model, detector="vegetation", backend="torch")
     seg = pd.read_csv(tmp_path / "e" / "segments.csv")
     assert seg["reason"][0].startswith("no tree detected; try --crowns") and np.isnan(seg["wind_kmh"][0])
@@ -75,6 +76,22 @@ def test_segments_without_trees_say_why(tiny_motion_model, tmp_path):
     seg = pd.read_csv(tmp_path / "f" / "segments.csv")
     assert seg["reason"].tolist() == ["no crown found in 50% of the frames of its 30 s window; try --crowns "
                                       "x1,y1,x2,y2 or the other --detector (default / vegetation)"]
+
+
+@pytest.mark.parametrize(("bgr", "why"), [((4, 4, 4), "view too dark to read"),
+                                          ((128, 128, 128), "view without contrast")])
+def test_a_dark_or_blank_view_gives_a_reason_not_a_number(tiny_motion_model, tmp_path, bgr, why):
+    """Night, a covered lens, a blank frame: no crown is read (even given ones), the reason says why."""
+    from windcam.video.writer import VideoWriter
+
+    path = tmp_path / "20240601T120000Z_dark.mp4"
+    with VideoWriter(path, width=160, height=96, fps=10) as w:
+        for _ in range(30):
+            w.write(np.full((96, 160, 3), bgr, np.uint8))
+    estimate_video(path, tmp_path / "e", model=tiny_motion_model, detector="vegetation", backend="torch",
+                   crowns="10,10,150,90")
+    seg = pd.read_csv(tmp_path / "e" / "segments.csv")
+    assert seg["reason"][0].startswith(why) and np.isnan(seg["wind_kmh"][0]) and seg["n_trees"][0] == 0
 
 
 def test_too_short_or_corrupt_video_is_one_clear_error(tiny_motion_model, tmp_path):

@@ -132,6 +132,25 @@ def test_non_increasing_timestamps_skipped_and_logged_once(monkeypatch, caplog):
     assert "2 frame(s)" in caplog.records[-1].message
 
 
+def test_leading_frames_without_a_timestamp_get_one_from_the_next_two(monkeypatch):
+    """An RTSP stream's first frame comes before its clock (no pts, no dts): it is given the
+    time one frame spacing before the first timestamp, so no frame is lost."""
+    monkeypatch.setattr(reader, "_open", lambda path: _Container([_Frame(None), _Frame(None), _Frame(2), _Frame(3),
+                                                                  _Frame(4)]))
+    assert [t for t, _ in iter_frames("x.mp4")] == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4])
+    monkeypatch.setattr(reader, "_open", lambda path: _Container([_Frame(None), _Frame(5)]))
+    assert [t for t, _ in iter_frames("x.mp4")] == [0.5]  # no spacing known: the first timestamp only
+
+
+def test_a_live_clock_that_restarts_continues_the_timeline(monkeypatch):
+    from windcam.video.reader import decode_container
+
+    frames = [_Frame(0), _Frame(1), _Frame(2), _Frame(0), _Frame(1)]  # the encoder restarted at 0.3 s
+    times = [t for t, _ in decode_container(_Container(frames), "cam", rebase_after_s=0.15)]
+    assert times == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4])
+    assert [t for t, _ in decode_container(_Container(frames), "file")] == pytest.approx([0.0, 0.1, 0.2])
+
+
 def test_frame_without_any_timestamp_is_an_error(monkeypatch):
     monkeypatch.setattr(reader, "_open", lambda path: _Container([_Frame(0), _Frame(None)]))
     with pytest.raises(VideoError, match="frame 1 has no timestamp"):

@@ -52,7 +52,7 @@ def _root(
 
 
 def _register() -> None:
-    from windcam.cli import bench, calibrate, dataset, detector, estimate, inspect, models, sim, track, weather
+    from windcam.cli import bench, calibrate, dataset, detector, estimate, inspect, models, sim, track, watch, weather
 
     app.add_typer(weather.app, name="weather")
     app.add_typer(dataset.app, name="dataset")
@@ -61,6 +61,7 @@ def _register() -> None:
     app.command("sim")(sim.sim)
     app.command("track")(track.track)
     app.command("estimate")(estimate.estimate)
+    app.command("watch")(watch.watch)
     app.command("bench")(bench.bench)
     app.command("calibrate")(calibrate.calibrate)
     for command in (models.models, models.train, models.grid, models.evaluate, models.predict, models.export):

@@ -50,17 +50,23 @@ def dataset_build(
 @app.command("flow")
 def dataset_flow(
     dataset: Annotated[Path, typer.Argument(help="A built dataset folder.")],
-    norm: Annotated[str, typer.Option("--norm", help="fixed (keeps the amount of motion) | minmax.")] = "fixed",
-    cap_px: Annotated[float, typer.Option("--cap-px", help="Flow magnitude mapped to 1 (norm fixed), px/step.")] = 4.0,
+    norm: Annotated[Optional[str], typer.Option("--norm", help="fixed (keeps the amount of motion) | minmax; "
+                                                               "default: the flow channel's own (FlowParams).")
+                    ] = None,
+    cap_px: Annotated[Optional[float], typer.Option("--cap-px", help="Flow magnitude mapped to 1 (norm fixed), "
+                                                                     "px/step; default: FlowParams'.")] = None,
     max_step_px: Annotated[float | None, typer.Option(
         "--max-step-px", help="Leave out of a pixel's mean the pairs in which it moves farther, px/step "
                               "(content sweeping past a moving camera's crown); default: keep all.")] = None,
 ) -> None:
     """Store the optical-flow channel of every clip (flow/; the motion-CNN's 21st channel)."""
+    from windcam.config import validate_config
     from windcam.dataset.flow import add_flow
     from windcam.features.flow import FlowParams
 
+    given = {"norm": norm, "cap_px": cap_px, "max_step_px": max_step_px}
+    params = validate_config(FlowParams, {k: v for k, v in given.items() if v is not None}, source="the command line")
     with progress_display("flow") as progress:
-        info = add_flow(dataset, FlowParams(norm=norm, cap_px=cap_px, max_step_px=max_step_px), progress=progress)  # type: ignore[arg-type]
+        info = add_flow(dataset, params, progress=progress)
     console.print(f"flow channel of {info['clips']} clips in {dataset / 'flow'} (train mean {info['mean']:.4f}, "
                   f"std {info['std']:.4f})")

@@ -10,20 +10,25 @@ import typer
 from windcam.cli._common import console
 
 
+def _help(name: str) -> str:
+    """An option's help: its SortConfig field's description and default."""
+    from windcam.track.config import SortConfig
+
+    field = SortConfig.model_fields[name]
+    return f"{(field.description or '').rstrip('.')} (default {field.default})."
+
+
 def track(
     detections: Annotated[Path, typer.Argument(help="MOT-format detections (frame,id,x,y,w,h,conf,...).")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Tracks, MOT format.")],
-    max_age: Annotated[Optional[int], typer.Option("--max-age", help="Frames a track survives unmatched "
-                                                                     "(default 1).")] = None,
-    min_hits: Annotated[Optional[int], typer.Option("--min-hits", help="Matches before a track is reported "
-                                                                       "(default 3).")] = None,
-    iou_threshold: Annotated[Optional[float], typer.Option("--iou-threshold", help="Minimum IoU of a match "
-                                                                                   "(default 0.3).")] = None,
+    max_age: Annotated[Optional[int], typer.Option("--max-age", help=_help("max_age"))] = None,
+    min_hits: Annotated[Optional[int], typer.Option("--min-hits", help=_help("min_hits"))] = None,
+    iou_threshold: Annotated[Optional[float], typer.Option("--iou-threshold", help=_help("iou_threshold"))] = None,
 ) -> None:
     """Track boxes with SORT (Bewley et al. 2016): constant-velocity Kalman filter, IoU matching."""
     from windcam.config import validate_config
-    from windcam.estimate.config import SortConfig
     from windcam.track import track_file
+    from windcam.track.config import SortConfig
 
     given = {"max_age": max_age, "min_hits": min_hits, "iou_threshold": iou_threshold}
     cfg = validate_config(SortConfig, {k: v for k, v in given.items() if v is not None}, source="the command line")

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from windcam.detect.boxes import iou_matrix
+from windcam.detect.config import DetectConfig
 from windcam.detect.detections import Detections
 
 __all__ = ["IOU_THRESHOLDS", "detection_metrics", "match_tp"]
@@ -51,7 +52,8 @@ def _ap(recall: np.ndarray, precision: np.ndarray) -> float:
 
 
 def detection_metrics(preds: Sequence[Detections], truths: Sequence[np.ndarray], *,
-                      conf_threshold: float = 0.35) -> dict[str, float]:
+                      conf_threshold: float = DetectConfig.model_fields["conf_threshold"].default
+                      ) -> dict[str, float]:
     """Score detections against ground truth over many frames.
 
     Parameters
@@ -63,7 +65,7 @@ def detection_metrics(preds: Sequence[Detections], truths: Sequence[np.ndarray],
         Per frame, the true boxes xyxy in the same pixels.
     conf_threshold : float
         Confidence at which ``precision`` and ``recall`` are reported (the detector's
-        operating point, 0.35 by default as in the seed).
+        operating point; default :class:`~windcam.detect.config.DetectConfig`'s, the seed's).
 
     Returns
     -------

@@ -92,12 +92,12 @@ def sample_frames(videos: list[Path], out: Path, *, starts_utc: list[pd.Timestam
 
 
 def mot_lines(frame_index: int, dets: Detections) -> list[str]:
-    """MOT-challenge rows ``frame,id,x,y,w,h,conf,-1,-1,-1`` (frames from 1; id −1 before tracking)."""
-    rows = []
+    """MOT-challenge rows ``frame,id,x,y,w,h,conf,-1,-1,-1`` (frames from 1; id −1 before
+    tracking; :func:`windcam.track.mot.format_rows`)."""
+    from windcam.track.mot import format_rows
+
     ids = dets.track_id if dets.track_id is not None else np.full(len(dets), -1)
-    for (x1, y1, x2, y2), c, i in zip(dets.xyxy, dets.confidence, ids, strict=True):
-        rows.append(f"{frame_index},{int(i)},{x1:.2f},{y1:.2f},{x2 - x1:.2f},{y2 - y1:.2f},{c:.4f},-1,-1,-1")
-    return rows
+    return format_rows(frame_index, dets.xyxy, ids, dets.confidence)
 
 
 @dataclass(frozen=True)

@@ -8,16 +8,9 @@ from pydantic import Field
 
 from windcam.config import StageConfig
 from windcam.detect.config import DetectConfig
+from windcam.track.config import SortConfig
 
 __all__ = ["CrownMapConfig", "EstimateConfig", "SortConfig"]
-
-
-class SortConfig(StageConfig):
-    """SORT within a segment (Bewley et al. 2016 defaults)."""
-
-    max_age: int = Field(1, ge=0, le=100, description="Frames a track survives unmatched.")
-    min_hits: int = Field(3, ge=0, le=100, description="Matches before a track is reported.")
-    iou_threshold: float = Field(0.3, ge=0, le=1, description="Minimum IoU of a match.")
 
 
 class CrownMapConfig(StageConfig):
@@ -73,6 +66,12 @@ class EstimateConfig(StageConfig):
     fit_order: int = Field(2, ge=0, le=4, description="Polynomial order of the moving-camera box fit.")
     detect_every: int = Field(1, ge=1, le=20, description="Detect on every n-th sampled frame and reuse the "
                                                          "boxes in between (fixed cameras only; 1: every frame).")
+    dark_luma: float = Field(25.0, ge=0, le=255, description="A segment whose frames' mean luma (Y, 0–255) is "
+                                                             "below this is not read: too dark (night, a "
+                                                             "covered lens).")
+    min_contrast: float = Field(2.0, ge=0, le=128, description="A segment whose frames' luma standard deviation "
+                                                              "is below this is not read: a blank or covered "
+                                                              "view.")
     batch: int = Field(16, ge=1, le=256, description="Trees per motion-model call.")
     threads: int = Field(2, ge=1, le=256, description="CPU threads of the motion model.")
     sort: SortConfig = Field(default_factory=SortConfig)

@@ -27,7 +27,7 @@ Fusion = Literal["weighted", "mean", "max"]
 @dataclass(frozen=True)
 class Fused:
     """One segment's estimate: ``wind_kmh`` and its interval ``lo_kmh``–``hi_kmh`` (NaN
-    with fewer than two trees), from ``n_trees`` trees."""
+    with fewer than two trees; ``lo_kmh`` never below 0), from ``n_trees`` trees."""
 
     wind_kmh: float
     lo_kmh: float
@@ -65,4 +65,4 @@ def fuse(wind_kmh: np.ndarray, confidence: np.ndarray, *, method: Fusion = "weig
     from scipy import stats  # here: importing scipy.stats costs ~90 MB, and configs import this package
 
     half = float(stats.t.ppf(0.975, df=max(n_eff - 1, 1.0)) * sd / np.sqrt(n_eff))
-    return Fused(value, value - half, value + half, len(v))
+    return Fused(value, max(value - half, 0.0), value + half, len(v))  # a wind speed is never below 0

@@ -23,6 +23,7 @@ from windcam.detect.detections import Detections
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.crowns import CrownMap, given_crowns
 from windcam.estimate.run import (
+    EMPTY,
     TRY,
     MotionModel,
     SegmentEstimate,
@@ -34,10 +35,10 @@ from windcam.estimate.run import (
     tree_crops,
 )
 from windcam.estimate.segments import Segment, TreeTrack, iter_segments, kept_tracks
-from windcam.estimate.survey import Survey, survey_video
+from windcam.estimate.survey import LiveSurvey, Survey, survey_video
 
-__all__ = ["CrownClip", "Crowns", "iter_crown_clips", "iter_estimates", "open_crowns", "open_estimate_detector",
-           "segment_crowns", "segment_map", "uses_crown_map"]
+__all__ = ["CrownClip", "Crowns", "LiveCrowns", "iter_crown_clips", "iter_estimates", "open_crowns",
+           "open_estimate_detector", "read_segment", "readable_map", "segment_crowns", "segment_map", "uses_crown_map"]
 
 
 def uses_crown_map(cfg: EstimateConfig) -> bool:
@@ -106,31 +107,56 @@ def iter_estimates(video: str | Path, detector: Any, models: dict[str, MotionMod
             seg = next(segments, None)
         if seg is None:
             return
-        m = segment_map(crowns, seg.index, cfg)
-        if m is not None:
-            out = {}
-            for key, model in models.items():
-                est = estimate_tracks(seg, m.tracks(len(seg.grey)), model.net, spec=model.spec, norm=model.norm,
-                                      cfg=cfg, moving=moving.get(key), camera="fixed", timer=timer,
-                                      max_occlusion=cfg.crowns.occlusion_frac, calibration=model.calibration)
-                if not len(m):
-                    est = replace(est, reason=f"no crown found in {cfg.crowns.min_share:.0%} of the frames of its "
-                                              f"{cfg.crowns.window_s:g} s window; {TRY}")
-                out[key] = est
-            yield seg, out
-            continue
-        with timer("detect"):
-            dets = sort_detections(detector, seg, crowns.survey, cfg)
-        yield seg, {key: estimate_segment(seg, dets, model.net, spec=model.spec, norm=model.norm, cfg=cfg,
-                                          moving=moving.get(key), timer=timer, calibration=model.calibration)
-                    for key, model in models.items()}
+        known = crowns.survey.detections.get(seg.index) if crowns.survey is not None else None
+        yield seg, read_segment(seg, segment_map(crowns, seg.index, cfg), detector, models, cfg, moving=moving,
+                                known=known, timer=timer)
+
+
+def read_segment(seg: Segment, crown_map: CrownMap | None, detector: Any, models: dict[str, MotionModel],
+                 cfg: EstimateConfig, *, moving: dict[str, MotionModel] | None = None,
+                 known: list[Detections | None] | None = None,
+                 timer: StageTimer | None = None) -> dict[str, SegmentEstimate]:
+    """One segment's estimate by each model: from ``crown_map``'s crowns (a fixed camera's,
+    see :func:`segment_map`), or by SORT over its detections (``known``: those already
+    made, e.g. by a survey, per sampled frame) when there is no map; a view too dark or
+    without contrast (:func:`~windcam.features.quality.view_problem`) is not read. The one
+    reader ``estimate`` and ``watch`` share."""
+    from windcam.features.quality import view_problem
+
+    timer = timer or StageTimer()
+    moving = moving or {}
+    problem = view_problem(seg.grey, dark_luma=cfg.dark_luma, min_contrast=cfg.min_contrast)
+    if problem:
+        return {key: SegmentEstimate(seg.index, seg.start_s, seg.start_s + model.spec.clip_s, EMPTY, reason=problem)
+                for key, model in models.items()}
+    if crown_map is not None:
+        out = {}
+        for key, model in models.items():
+            est = estimate_tracks(seg, crown_map.tracks(len(seg.grey)), model.net, spec=model.spec, norm=model.norm,
+                                  cfg=cfg, moving=moving.get(key), camera="fixed", timer=timer,
+                                  max_occlusion=cfg.crowns.occlusion_frac, calibration=model.calibration)
+            if not len(crown_map):
+                est = replace(est, reason=f"no crown found in {cfg.crowns.min_share:.0%} of the frames of its "
+                                          f"{cfg.crowns.window_s:g} s window; {TRY}")
+            out[key] = est
+        return out
+    with timer("detect"):
+        dets = sort_detections(detector, seg, known, cfg)
+    return {key: estimate_segment(seg, dets, model.net, spec=model.spec, norm=model.norm, cfg=cfg,
+                                  moving=moving.get(key), timer=timer, calibration=model.calibration)
+            for key, model in models.items()}
 
 
 def segment_map(crowns: Crowns, index: int, cfg: EstimateConfig) -> CrownMap | None:
     """The crown map segment ``index`` reads: the given crowns, or its window's map when the
     camera is fixed or the window is still; None when SORT tracks the segment."""
-    m = crowns.map_of(index)
-    return m if m is not None and (m.still or cfg.camera == "fixed" or crowns.given is not None) else None
+    return readable_map(crowns.map_of(index), cfg, given=crowns.given is not None)
+
+
+def readable_map(m: CrownMap | None, cfg: EstimateConfig, *, given: bool = False) -> CrownMap | None:
+    """``m`` when a segment is read from it (given crowns; a fixed camera; a still window),
+    else None (SORT tracks the segment)."""
+    return m if m is not None and (given or m.still or cfg.camera == "fixed") else None
 
 
 def segment_crowns(seg: Segment, detector: Any, crowns: Crowns,
@@ -141,7 +167,8 @@ def segment_crowns(seg: Segment, detector: Any, crowns: Crowns,
     if m is not None:
         tracks = m.tracks(len(seg.grey))
         return tracks, ["fixed"] * len(tracks)
-    dets = sort_detections(detector, seg, crowns.survey, cfg)
+    known = crowns.survey.detections.get(seg.index) if crowns.survey is not None else None
+    dets = sort_detections(detector, seg, known, cfg)
     if not any(len(d) for d in dets):
         return [], []
     return readable_tracks(kept_tracks(dets, cfg.sort, keep_share=cfg.keep_share), seg.instants_s, seg.frame_wh,
@@ -173,15 +200,66 @@ def iter_crown_clips(video: str | Path, detector: Any, spec: Any, cfg: EstimateC
             yield CrownClip(seg, track, cam, frames, windows, occ)
 
 
-def sort_detections(detector: Any, seg: Segment, survey: Survey | None, cfg: EstimateConfig) -> list[Detections]:
-    """A segment's detections at ``conf_threshold`` for SORT: the survey's floor detections
-    where it has them (the same boxes above the threshold, as NMS never lets a weaker box
-    suppress a stronger one), the detector's on the other frames."""
-    if survey is None:
+def sort_detections(detector: Any, seg: Segment, known: list[Detections | None] | None,
+                    cfg: EstimateConfig) -> list[Detections]:
+    """A segment's detections at ``conf_threshold`` for SORT: the floor detections already
+    made (``known``, per sampled frame, None where not made: a survey's), which hold the
+    same boxes above the threshold as NMS never lets a weaker box suppress a stronger one,
+    and the detector's on the other frames."""
+    if known is None:
         return detect_segment(detector, seg, cfg.detect_every)
-    known = survey.detections.get(seg.index, [None] * len(seg.bgr))
     missing = [k for k, d in enumerate(known) if d is None]
     found = dict(zip(missing, detector.detect([seg.bgr[k] for k in missing]) if missing else [], strict=True))
     thr = cfg.detect.conf_threshold
     return [d[d.confidence >= thr] for d in (known[k] if known[k] is not None else found[k]
                                              for k in range(len(seg.bgr)))]
+
+
+class LiveCrowns:
+    """The crowns of a live source, segment by segment (``windcam watch``): the ``given``
+    ones, or a crown map over the stream's last ``cfg.crowns.window_s``
+    (:class:`~windcam.estimate.survey.LiveSurvey`), or none (SORT) for a moving camera or
+    crown mode ``sort``."""
+
+    def __init__(self, spec: Any, cfg: EstimateConfig, *, given: str | Path | None, detector: Any) -> None:
+        self.cfg, self.detector, self.spec = cfg, detector, spec
+        self._given_spec = given
+        self.given: CrownMap | None = None
+        self.survey = LiveSurvey(spec, cfg) if given is None and uses_crown_map(cfg) else None
+        self.current: CrownMap | None = None
+        self.changed = False
+
+    @property
+    def route(self) -> str:
+        return "given" if self._given_spec is not None else ("map" if self.survey is not None else "sort")
+
+    def reset(self) -> None:
+        """A new run or view: the map starts again."""
+        if self.survey is not None:
+            self.survey = LiveSurvey(self.spec, self.cfg)
+
+    def add(self, seg: Segment) -> tuple[CrownMap | None, list[Detections | None] | None]:
+        """The map segment ``seg`` reads (None: SORT) and the detections made on its frames."""
+        self.changed = False
+        if self._given_spec is not None:
+            if self.given is None or self.given.frame_wh != seg.frame_wh:
+                self.given = given_crowns(self._given_spec, frame_wh=seg.frame_wh, cfg=self.cfg.crowns,
+                                          nms_iou=self.cfg.detect.iou_threshold,
+                                          conf_threshold=self.cfg.detect.conf_threshold)
+                self.changed = True
+            return self.given, None
+        if self.survey is None:
+            return None, None
+        m, known = self.survey.add(seg, self.detector)
+        self.changed = self.current is None or [c.xyxy for c in m.crowns] != [c.xyxy for c in self.current.crowns]
+        self.current = m
+        return readable_map(m, self.cfg), known
+
+    def png(self, seg: Segment) -> bytes | None:
+        """The current crowns drawn on the segment's first frame, as PNG bytes."""
+        from windcam.estimate.report import draw_crown_image
+
+        m = self.given or self.current
+        if m is None:
+            return None
+        return draw_crown_image(seg.bgr[0], [c.to_dict() for c in m.crowns], c_min=self.cfg.c_min)

@@ -21,9 +21,15 @@ def draw_crown_map(frame_bgr: np.ndarray, crowns: list[dict], path: Path, *, c_m
     """The crowns read (``crowns.json`` entries: ``crown_id``, ``xyxy``, ``confidence``) drawn
     on a frame (BGR uint8): green, grey below ``c_min``; saved as a PNG scaled into
     ``width_px`` (min, max)."""
-    import cv2
-
     from windcam._io import write_bytes_atomic
+
+    return write_bytes_atomic(path, draw_crown_image(frame_bgr, crowns, c_min=c_min, width_px=width_px))
+
+
+def draw_crown_image(frame_bgr: np.ndarray, crowns: list[dict], *, c_min: float = 0.0,
+                     width_px: tuple[int, int] = (480, 960)) -> bytes:
+    """:func:`draw_crown_map`'s picture as PNG bytes (the live page of ``windcam watch``)."""
+    import cv2
 
     w = frame_bgr.shape[1]
     scale = float(np.clip(w, *width_px)) / w
@@ -42,8 +48,8 @@ def draw_crown_map(frame_bgr: np.ndarray, crowns: list[dict], path: Path, *, c_m
         cv2.putText(img, label, (x1 + 1, ty), cv2.FONT_HERSHEY_SIMPLEX, size, colour, 1, cv2.LINE_AA)
     ok, png = cv2.imencode(".png", img)
     if not ok:
-        raise ValueError(f"could not encode {path}")
-    return write_bytes_atomic(path, png.tobytes())
+        raise ValueError("could not encode the crown map as PNG")
+    return png.tobytes()
 
 
 def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, title: str) -> Path:

@@ -216,11 +216,11 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
     timer = timer or StageTimer()
     end = seg.start_s + spec.clip_s
     if not any(len(d) for d in dets):
-        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY, reason=NO_CROWN, detections=dets)
+        return SegmentEstimate(seg.index, seg.start_s, end, EMPTY, reason=NO_CROWN, detections=dets)
     with timer("track"):
         tracks = kept_tracks(dets, cfg.sort, keep_share=cfg.keep_share)
     if not tracks:
-        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY, detections=dets,
+        return SegmentEstimate(seg.index, seg.start_s, end, EMPTY, detections=dets,
                                reason=f"no crown tracked through {cfg.keep_share:.0%} of the segment; {TRY}")
     est = estimate_tracks(seg, tracks, model, spec=spec, norm=norm, cfg=cfg, moving=moving, timer=timer,
                           calibration=calibration)
@@ -230,7 +230,7 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
 #: What a user can try when a segment has no crown to read.
 TRY = "try --crowns x1,y1,x2,y2 or the other --detector (default / vegetation)"
 NO_CROWN = f"no tree detected; {TRY}"
-_EMPTY = Fused(np.nan, np.nan, np.nan, 0)
+EMPTY = Fused(np.nan, np.nan, np.nan, 0)  # no estimate
 
 
 def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: ClipSpec, norm: Norm,
@@ -248,13 +248,13 @@ def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: 
     timer = timer or StageTimer()
     end = seg.start_s + spec.clip_s
     if not tracks:
-        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY, reason=NO_CROWN)
+        return SegmentEstimate(seg.index, seg.start_s, end, EMPTY, reason=NO_CROWN)
     if camera is None:
         tracks, cams = readable_tracks(tracks, seg.instants_s, seg.frame_wh, cfg)
     else:
         cams = [camera] * len(tracks)
     if not tracks:
-        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY,
+        return SegmentEstimate(seg.index, seg.start_s, end, EMPTY,
                                reason="every tracked crown leaves the view within the segment")
     main = MotionModel(model, norm, spec)
     readers = (main, moving or main)
@@ -284,7 +284,7 @@ def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: 
         why = f"every tree below c_min {cfg.c_min}"
         if occluded.any():
             why += f" or occluded (a passer-by covering more than {max_occlusion:.0%} of its window)"
-        return SegmentEstimate(seg.index, seg.start_s, end, _EMPTY, trees, windows=windows, reason=why)
+        return SegmentEstimate(seg.index, seg.start_s, end, EMPTY, trees, windows=windows, reason=why)
     fused = fuse(winds[used], conf[used], method=cfg.fusion)
     return SegmentEstimate(seg.index, seg.start_s, end, fused, trees, windows=windows)
 

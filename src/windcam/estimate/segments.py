@@ -18,7 +18,7 @@ import numpy as np
 from windcam.clips.spec import ClipSpec
 from windcam.clips.windows import ClipAssembler
 from windcam.detect.detections import Detections
-from windcam.estimate.config import SortConfig
+from windcam.track.config import SortConfig
 from windcam.track.sort import Sort
 from windcam.video.reader import iter_frames, luma
 

@@ -21,9 +21,9 @@ from windcam.clips.spec import ClipSpec
 from windcam.detect.detections import Detections
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.crowns import CrownMap, carry_ids, crown_map, thumbnail, view_cuts, window_bounds
-from windcam.estimate.segments import iter_segments
+from windcam.estimate.segments import Segment, iter_segments
 
-__all__ = ["Survey", "survey_video"]
+__all__ = ["LiveSurvey", "Survey", "survey_segment", "survey_video"]
 
 
 @dataclass(frozen=True)
@@ -40,6 +40,17 @@ class Survey:
         return next((m for m in self.maps if m.covers(segment)), None)
 
 
+def survey_segment(seg: Segment, detector, every: int) -> tuple[list[Detections | None], list[np.ndarray]]:
+    """Detections (down to the detector's floor) on every ``every``-th sampled frame of
+    ``seg`` (None on the others) and those frames' thumbnails."""
+    picks = list(range(0, len(seg.bgr), every))
+    found = detector.detect([seg.bgr[k] for k in picks])
+    per_frame: list[Detections | None] = [None] * len(seg.bgr)
+    for k, d in zip(picks, found, strict=True):
+        per_frame[k] = d
+    return per_frame, [thumbnail(seg.grey[k]) for k in picks]
+
+
 def survey_video(video: str | Path, spec: ClipSpec, detector, cfg: EstimateConfig,
                  tick: Callable[[int], None] | None = None) -> Survey:
     """Gather the crown maps of ``video`` (``spec``: the segments' spec) with ``detector``
@@ -51,13 +62,9 @@ def survey_video(video: str | Path, spec: ClipSpec, detector, cfg: EstimateConfi
     first: dict[int, np.ndarray] = {}
     frame_wh = (0, 0)
     for seg in iter_segments(video, spec):
-        picks = list(range(0, len(seg.bgr), every))
-        found = detector.detect([seg.bgr[k] for k in picks])
-        per_frame: list[Detections | None] = [None] * len(seg.bgr)
-        for k, d in zip(picks, found, strict=True):
-            per_frame[k] = d
-            thumbs.append(thumbnail(seg.grey[k]))
-            owner.append(seg.index)
+        per_frame, seg_thumbs = survey_segment(seg, detector, every)
+        thumbs.extend(seg_thumbs)
+        owner.extend([seg.index] * len(seg_thumbs))
         detections[seg.index] = per_frame
         first[seg.index] = seg.bgr[0]
         frame_wh = seg.frame_wh
@@ -79,3 +86,39 @@ def survey_video(video: str | Path, spec: ClipSpec, detector, cfg: EstimateConfi
         maps.append(m)
         previous = m if len(m) else previous
     return Survey(maps, detections, [first[m.first_segment] for m in maps])
+
+
+class LiveSurvey:
+    """:func:`survey_video` for a stream, causally: after each segment, the crown map of the
+    stream's last ``cfg.crowns.window_s`` (fewer segments at the start, or after a change of
+    view), its crowns keeping their ids from map to map. Memory holds the detections of one
+    window, never frames."""
+
+    def __init__(self, spec: ClipSpec, cfg: EstimateConfig) -> None:
+        self.cfg = cfg
+        self.per_window = max(1, round(cfg.crowns.window_s / spec.clip_s))
+        self._window: list[tuple[int, list[Detections | None]]] = []
+        self._last_thumb: np.ndarray | None = None
+        self._cut_after = False
+        self._previous: CrownMap | None = None
+        self._next_id = 1
+
+    def add(self, seg: Segment, detector) -> tuple[CrownMap, list[Detections | None]]:
+        """The map ``seg`` reads (its window: the segments since the last change of view,
+        at most ``per_window``, ``seg`` included) and ``seg``'s detections."""
+        per_frame, thumbs = survey_segment(seg, detector, self.cfg.crowns.survey_every)
+        cuts = view_cuts([t for t in (self._last_thumb, *thumbs) if t is not None], min_corr=self.cfg.crowns.cut_corr)
+        before = self._last_thumb is not None and bool(cuts[:1].any())
+        if self._cut_after or before:  # a cut inside a segment leaves it to the view before (as survey_video)
+            self._window = []
+        self._cut_after = bool(cuts[1:].any()) if self._last_thumb is not None else bool(cuts.any())
+        self._last_thumb = thumbs[-1] if thumbs else self._last_thumb
+        self._window = [*self._window, (seg.index, per_frame)][-self.per_window:]
+        dets = [d for _, frames in self._window for d in frames if d is not None]
+        m = crown_map(dets, frame_wh=seg.frame_wh, cfg=self.cfg.crowns, nms_iou=self.cfg.detect.iou_threshold,
+                      conf_threshold=self.cfg.detect.conf_threshold, first_segment=self._window[0][0],
+                      last_segment=seg.index)
+        m = carry_ids(self._previous, m, match_iou=self.cfg.crowns.match_iou, next_id=self._next_id)
+        self._next_id = max([self._next_id - 1, *(c.crown_id for c in m.crowns)]) + 1
+        self._previous = m if len(m) else self._previous
+        return m, per_frame

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from windcam._io import owned_folder, write_json_atomic, write_text_atomic
+from windcam._io import json_safe, owned_folder, write_json_atomic, write_text_atomic
 from windcam.errors import VideoError
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.pipeline import Crowns, iter_estimates, open_crowns, open_estimate_detector, uses_crown_map
@@ -66,17 +66,6 @@ def _rows(est: SegmentEstimate, start, first_pts_s: float) -> tuple[dict, list[d
               "occluded": t.occluded, "occluder_share": t.occluder_share, "clipped": t.clipped}
              for t in est.trees]
     return seg, trees
-
-
-def _finite(obj: object) -> object:
-    """NaN → None, so the JSON is standard (no estimate → null)."""
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_finite(v) for v in obj]
-    return obj
 
 
 def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "default",
@@ -166,7 +155,7 @@ def _estimate_into(out: Path, video: Path, *, main: MotionModel, moving: MotionM
     by_segment: dict[int, list[dict]] = {}
     for t in tree_rows:
         by_segment.setdefault(t["segment"], []).append(t)
-    write_json_atomic(out / "segments.json", _finite({
+    write_json_atomic(out / "segments.json", json_safe({
         **meta, "metrics": metrics,
         "segments": [{**r, "trees": by_segment.get(r["segment"], [])} for r in segments.to_dict("records")]}))
     with timer("write"):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import cv2
 import numpy as np
 
@@ -39,3 +41,19 @@ def occluder_share(frames: np.ndarray, *, delta: int = 20, min_size_frac: float 
         solid = cv2.morphologyEx((cv2.absdiff(a, b) > delta).astype(np.uint8), cv2.MORPH_OPEN, disc)
         worst = max(worst, int(np.count_nonzero(solid)))
     return worst / float(frames[0].size)
+
+
+def view_problem(grey: Sequence[np.ndarray], *, dark_luma: float, min_contrast: float) -> str:
+    """Why a segment's view cannot be read (its luma frames ``grey``), or ``""``: too dark
+    (the median frame's mean luma below ``dark_luma``: night, a covered lens) or without
+    contrast (the median frame's luma standard deviation below ``min_contrast``: a blank
+    or covered view, thick fog). A reason, never a wild number."""
+    picks = list(grey[:: max(1, len(grey) // 4)])
+    mean = float(np.median([float(g.mean()) for g in picks]))
+    if mean < dark_luma:
+        return f"view too dark to read (mean luma {mean:.0f} < {dark_luma:g}: night, or the lens covered)"
+    spread = float(np.median([float(g.std()) for g in picks]))
+    if spread < min_contrast:
+        return (f"view without contrast (luma spread {spread:.1f} < {min_contrast:g}: a blank or covered view, "
+                "thick fog)")
+    return ""

@@ -46,14 +46,24 @@ def _motion(**kw: Any) -> Any:
     return MotionCNN(**kw)
 
 
-_REGISTRY: dict[str, ModelEntry] = {
-    "phase1-cnn": ModelEntry("phase1-cnn", _phase1, 20, ("classification", "regression"), False,
-                             "Table 4.3: 20 grey frames -> 8 wind classes or km/h"),
-    "motion-cnn": ModelEntry("motion-cnn", _motion, 21, ("regression",), True,
-                             "§4.3.4: 20 grey frames + optical-flow magnitude -> km/h"),
-    "motion-cnn-grey": ModelEntry("motion-cnn-grey", _motion, 20, ("regression",), False,
-                                  "motion-cnn without the flow channel (grey-only ablation, Table 5.4)"),
-}
+def _registry() -> dict[str, ModelEntry]:
+    """The entries; their input depth is the clip's frame count (:class:`~windcam.clips.spec.ClipSpec`)
+    plus the flow channel where there is one, their classes the wind bins' (Table 4.1)."""
+    from windcam.clips.labels import BINS_KMH
+    from windcam.clips.spec import ClipSpec
+
+    frames, classes = ClipSpec().n_frames, len(BINS_KMH) + 1
+    return {
+        "phase1-cnn": ModelEntry("phase1-cnn", _phase1, frames, ("classification", "regression"), False,
+                                 f"Table 4.3: {frames} grey frames -> {classes} wind classes or km/h"),
+        "motion-cnn": ModelEntry("motion-cnn", _motion, frames + 1, ("regression",), True,
+                                 f"§4.3.4: {frames} grey frames + optical-flow magnitude -> km/h"),
+        "motion-cnn-grey": ModelEntry("motion-cnn-grey", _motion, frames, ("regression",), False,
+                                      "motion-cnn without the flow channel (grey-only ablation, Table 5.4)"),
+    }
+
+
+_REGISTRY: dict[str, ModelEntry] = _registry()
 
 
 def list_models() -> list[str]:

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 from windcam.track.sort import KalmanBoxTrack, Sort, associate
 
 if TYPE_CHECKING:
-    from windcam.estimate.config import SortConfig
+    from windcam.track.config import SortConfig
 
 __all__ = ["KalmanBoxTrack", "Sort", "associate", "track_file"]
 
@@ -17,7 +17,7 @@ def track_file(det_txt: str | Path, out: str | Path, *, cfg: SortConfig | None =
     """Run SORT (``cfg``: :class:`~windcam.estimate.config.SortConfig`, Bewley et al.'s
     defaults) over a MOT detections file; write the tracks as MOT text. Returns the rows written."""
     from windcam._io import check_out_file, write_text_atomic
-    from windcam.estimate.config import SortConfig
+    from windcam.track.config import SortConfig
     from windcam.track.mot import format_rows, iter_frames, read_mot
 
     out = check_out_file(out, what="tracks")

@@ -56,7 +56,9 @@ def iter_frames(rows: np.ndarray, last_frame: int | None = None) -> Iterator[tup
         yield f, xyxy, sel[:, 6]
 
 
-def format_rows(frame: int, xyxy: np.ndarray, ids: np.ndarray) -> list[str]:
-    """Output rows as the reference SORT prints them (``%.2f``, confidence 1)."""
-    return [f"{frame},{int(i)},{x1:.2f},{y1:.2f},{x2 - x1:.2f},{y2 - y1:.2f},1,-1,-1,-1"
-            for (x1, y1, x2, y2), i in zip(xyxy, ids, strict=True)]
+def format_rows(frame: int, xyxy: np.ndarray, ids: np.ndarray, confidence: np.ndarray | None = None) -> list[str]:
+    """MOT rows of one frame, the one writer of the format: boxes ``%.2f``; each box's
+    ``confidence`` (``%.4f``), or 1 as the reference SORT prints its tracks."""
+    conf = [None] * len(ids) if confidence is None else confidence
+    return [f"{frame},{int(i)},{x1:.2f},{y1:.2f},{x2 - x1:.2f},{y2 - y1:.2f},{1 if c is None else f'{c:.4f}'},-1,-1,-1"
+            for (x1, y1, x2, y2), i, c in zip(xyxy, ids, conf, strict=True)]

@@ -26,6 +26,7 @@ from scipy.optimize import linear_sum_assignment
 
 from windcam.detect.boxes import iou_matrix
 from windcam.detect.detections import Detections
+from windcam.track.config import sort_default
 
 __all__ = ["KalmanBoxTrack", "Sort", "associate", "xyxy_to_z", "z_to_xyxy"]
 
@@ -45,7 +46,7 @@ def z_to_xyxy(x: np.ndarray) -> np.ndarray:
     return np.array([u - w / 2, v - h / 2, u + w / 2, v + h / 2])
 
 
-def associate(dets_xyxy: np.ndarray, tracks_xyxy: np.ndarray, iou_threshold: float = 0.3
+def associate(dets_xyxy: np.ndarray, tracks_xyxy: np.ndarray, iou_threshold: float = sort_default("iou_threshold")
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Assign detections to predicted tracks by IoU.
 
@@ -151,7 +152,7 @@ class Sort:
     Parameters
     ----------
     max_age : int
-        Frames a track survives without a match.
+        Frames a track survives without a match (defaults: :class:`~windcam.track.config.SortConfig`).
     min_hits : int
         Consecutive matches before a track is reported (all are reported during the first
         ``min_hits`` frames).
@@ -159,7 +160,8 @@ class Sort:
         Minimum IoU of a match.
     """
 
-    def __init__(self, *, max_age: int = 1, min_hits: int = 3, iou_threshold: float = 0.3) -> None:
+    def __init__(self, *, max_age: int = sort_default("max_age"), min_hits: int = sort_default("min_hits"),
+                 iou_threshold: float = sort_default("iou_threshold")) -> None:
         self.max_age, self.min_hits, self.iou_threshold = max_age, min_hits, iou_threshold
         self.tracks: list[KalmanBoxTrack] = []
         self.frame_count = 0

@@ -17,7 +17,7 @@ from windcam.errors import VideoError
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["VideoInfo", "probe", "iter_frames", "luma"]
+__all__ = ["VideoInfo", "decode_container", "iter_frames", "luma", "probe"]
 
 
 @dataclass(frozen=True)
@@ -139,6 +139,40 @@ def iter_frames(path: str | Path, *, threads: int = 0, prefetch: int = 0) -> Ite
             logger.warning("%s: decode thread did not stop within %.0f s", path, _JOIN_TIMEOUT_S)
 
 
+#: Leading frames without a timestamp given times by :func:`_leading_times` (more are dropped).
+_MAX_LEADING = 8
+
+
+def _leading_times(items: Iterator[tuple[int | None, av.VideoFrame]],
+                   path: str | Path) -> Iterator[tuple[int | None, av.VideoFrame]]:
+    """``(pts, frame)`` with the stream's first frames that lack a timestamp (an RTSP stream's
+    keyframe before its clock is set) given one, extrapolated back from the spacing of the
+    first two timestamps; a timestamp missing later stays None (the caller's error)."""
+    leading: list[av.VideoFrame] = []
+    first: tuple[int, av.VideoFrame] | None = None
+    for pts, frame in items:
+        if first is None and pts is None and leading is not None:
+            leading.append(frame)
+            continue
+        if first is None and leading is not None:
+            if pts is not None and leading:
+                first = (pts, frame)  # wait for the second timestamp: the spacing
+                continue
+            leading = None  # type: ignore[assignment]
+        elif first is not None:
+            step = pts - first[0] if pts is not None else 0
+            kept = leading[-_MAX_LEADING:] if step > 0 else []
+            if len(kept) < len(leading):
+                logger.info("%s: %d first frame(s) without a timestamp dropped", path, len(leading) - len(kept))
+            for k, early in enumerate(kept):
+                yield first[0] - (len(kept) - k) * step, early
+            yield first
+            first, leading = None, None  # type: ignore[assignment]
+        yield pts, frame
+    if first is not None:
+        yield first
+
+
 def _decode(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, av.VideoFrame]]:
     """Decode the first video stream once, in presentation order.
 
@@ -152,7 +186,16 @@ def _decode(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, av.V
     VideoError
         The file cannot be opened or decoding fails (the message says at which frame).
     """
-    c = _open(path)
+    yield from decode_container(_open(path), str(path), threads=threads)
+
+
+def decode_container(c: av.container.InputContainer, name: str, *, threads: int = 0,
+                     rebase_after_s: float | None = None) -> Iterator[tuple[float, av.VideoFrame]]:
+    """:func:`_decode` of an opened container (a stream, a followed file), closed at the end;
+    ``name`` is what messages call it. With ``rebase_after_s``, a timestamp that jumps back
+    by more than that (a camera's encoder restarting its clock) continues the timeline one
+    frame after the last instead of its frames being skipped as non-increasing."""
+    path = name
     try:
         if not c.streams.video:
             raise VideoError(f"{path}: no video stream")
@@ -163,18 +206,25 @@ def _decode(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, av.V
         num, den = tb.numerator, tb.denominator
         n = skipped = 0
         last = None
+        offset, step = 0.0, 1 / 30
         try:
-            for frame in c.decode(s):
-                pts = frame.pts if frame.pts is not None else frame.dts
+            raw = ((frame.pts if frame.pts is not None else frame.dts, frame) for frame in c.decode(s))
+            for pts, frame in _leading_times(raw, path):
                 if pts is None:
                     raise VideoError(f"{path}: frame {n + skipped} has no timestamp (pts and dts missing)")
-                t = pts * num / den
+                t = pts * num / den + offset
+                if rebase_after_s is not None and last is not None and t < last - rebase_after_s:
+                    offset += last + step - t
+                    logger.warning("%s: the timestamps restarted (%.3f s after %.3f s); the timeline continues",
+                                   path, t, last)
+                    t = last + step
                 if last is not None and t <= last:
                     if not skipped:
                         logger.warning("%s: non-increasing timestamp at frame %d (%.6f s after %.6f s); such "
                                        "frames are skipped", path, n + skipped, t, last)
                     skipped += 1
                     continue
+                step = t - last if last is not None and t > last else step
                 last = t
                 n += 1
                 yield t, frame

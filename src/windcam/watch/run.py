@@ -1,0 +1,309 @@
+"""``windcam watch``: a live source read segment by segment, for as long as it runs.
+
+A decoding thread turns the source's runs (:mod:`windcam.watch.sources`) into segments
+(the motion model's :class:`~windcam.clips.spec.ClipSpec`, as ``estimate`` cuts them) and
+hands them to the caller's thread, which reads each one through the estimate's own code
+(:func:`windcam.estimate.pipeline.read_segment`) and writes its row: durably to
+``segments.csv`` (:class:`~windcam.watch.sink.SegmentLog`), to the ``on_row`` callback
+(the CLI's JSON lines) and to the live page's state. When the estimate falls behind, a
+segment that finds ``queue_segments`` others waiting is skipped with a row saying so;
+nothing is ever silently delayed.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import queue
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from windcam.estimate.run import SegmentEstimate, StageTimer
+from windcam.estimate.segments import Segment
+from windcam.timeutil import iso_utc
+from windcam.watch.config import WatchConfig
+from windcam.watch.sink import SegmentLog
+from windcam.watch.sources import Run, SourceSpec, classify_source, iter_runs
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["LiveState", "WatchResult", "watch"]
+
+#: Reasons a watch writes for segments it did not read.
+BEHIND = "skipped: the estimate fell behind the stream"
+LOST = "stream lost"
+RESIZED = "the frames changed size mid-segment; the segments start again"
+#: The clock of a stream whose sender reports its wall clock (RTSP's RTCP sender reports).
+RTCP = "stream (RTCP sender reports)"
+
+
+@dataclass
+class WatchResult:
+    """Counts of one watch: rows written, with an estimate, skipped (behind), not read by
+    choice (``every``), lost (gaps), and the latency from segment end to row, s."""
+
+    rows: int = 0
+    estimated: int = 0
+    behind: int = 0
+    not_read: int = 0
+    lost: int = 0
+    latency_s: list[float] = field(default_factory=list)
+
+
+class LiveState:
+    """What the live page shows, shared between the watch and the page's server thread."""
+
+    def __init__(self, *, history: int, meta: dict) -> None:
+        self._lock = threading.Lock()
+        self.rows: deque[dict] = deque(maxlen=history)
+        self.meta = meta
+        self.result = WatchResult()
+        self.crowns_png: bytes | None = None
+
+    def add(self, row: dict) -> None:
+        with self._lock:
+            self.rows.append(row)
+
+    def snapshot(self) -> tuple[list[dict], dict, dict]:
+        with self._lock:
+            r = self.result
+            counts = {"rows": r.rows, "estimated": r.estimated, "behind": r.behind, "not_read": r.not_read,
+                      "lost": r.lost}
+            return list(self.rows), dict(self.meta), counts
+
+
+@dataclass(frozen=True)
+class _Item:
+    """One thing the decoding thread hands over: a segment to read (``seg``), or a row to
+    write without reading (``reason``), at UTC ``t0``; ``reset``: a new run or view starts."""
+
+    t0: pd.Timestamp
+    seg: Segment | None = None
+    reason: str = ""
+    reset: bool = False
+    ready_wall: float = 0.0
+
+
+def _clock(run: Run, first_run: bool, start_utc: pd.Timestamp | None) -> tuple[pd.Timestamp, str]:
+    """The UTC instant of a run's first frame and where it comes from."""
+    if run.start_utc is not None:
+        return pd.Timestamp(run.start_utc), "file name"
+    if first_run and start_utc is not None:
+        return start_utc, "start_utc"
+    return pd.Timestamp.now(tz="UTC"), "arrival"
+
+
+def _room(waiting: threading.Semaphore, live: bool, stop: threading.Event) -> bool:
+    """Whether a segment may wait for the estimate: a live source's only when fewer than
+    ``queue_segments`` wait already (else it is skipped); a file's always, once there is room
+    (files wait on disk: reading them slower than real time delays, never loses)."""
+    if live:
+        return waiting.acquire(blocking=False)
+    while not stop.is_set():
+        if waiting.acquire(timeout=0.2):
+            return True
+    return False
+
+
+def _segments(runs: Iterator[Run], spec, cfg: WatchConfig, start_utc: pd.Timestamp | None, out: queue.Queue,
+              stop: threading.Event, waiting: threading.Semaphore, clocks: list[str], live: bool) -> None:
+    """The decoding thread: every run's segments (or rows for those not read) onto ``out``."""
+    from windcam.clips.windows import ClipAssembler
+    from windcam.video.reader import luma
+
+    clip_s = spec.clip_s
+    lost_since: pd.Timestamp | None = None
+    count = 0
+    first_run = True
+    try:
+        for run in runs:
+            asm = ClipAssembler(spec)
+            origin: pd.Timestamp | None = None
+            size = None
+            for pts, frame in run.frames:
+                if stop.is_set():
+                    return
+                if origin is None:
+                    origin, clock = _clock(run, first_run, start_utc)
+                    clocks.append(clock)
+                    first_run = False
+                    if lost_since is not None:  # the gap a lost stream left, one row per segment's time
+                        gap = (origin - lost_since).total_seconds()
+                        for k in range(int(gap // clip_s)):
+                            out.put(_Item(lost_since + pd.Timedelta(seconds=k * clip_s), reason=LOST))
+                        lost_since = None
+                    out.put(_Item(origin, reset=True))
+                if size is not None and (frame.width, frame.height) != size:
+                    logger.warning("%s: the frames changed size from %dx%d to %dx%d; segments start again",
+                                   run.name, *size, frame.width, frame.height)
+                    t = origin + pd.Timedelta(seconds=pts - (asm.first_pts or pts))
+                    out.put(_Item(t, reason=RESIZED))
+                    out.put(_Item(t, reset=True))
+                    asm = ClipAssembler(spec)
+                    origin = t
+                size = (frame.width, frame.height)
+
+                def image(f=frame):
+                    return lambda: (f.to_ndarray(format="bgr24"), luma(f))
+
+                for w in asm.push(pts, image()):
+                    if clocks[-1] == "arrival" and w.index == 0 and run.realtime() is not None:
+                        # the sender's wall clock (RTCP), known by the end of the first segment
+                        origin = pd.Timestamp(run.realtime() + (asm.first_pts or 0.0), unit="s", tz="UTC")
+                        clocks[-1] = RTCP
+                    t0 = origin + pd.Timedelta(seconds=round(w.start_s - (asm.first_pts or 0.0), 6))  # to 1 µs
+                    seg = Segment(w.index, w.start_s, w.instants_s, [im[0] for im in w.images],
+                                  [im[1] for im in w.images], float(asm.first_pts or 0.0))
+                    count += 1
+                    if (count - 1) % cfg.every:
+                        out.put(_Item(t0, reason=f"not read (one segment in {cfg.every})"))
+                    elif _room(waiting, live, stop):
+                        out.put(_Item(t0, seg=seg, ready_wall=time.time()))
+                    else:
+                        out.put(_Item(t0, reason=BEHIND))
+            if run.ended == "lost" and origin is not None:
+                lost_since = origin + pd.Timedelta(seconds=asm.duration_s())
+    except BaseException as exc:  # handed to the reading thread
+        out.put(exc)
+    finally:
+        out.put(None)
+
+
+def _row(t0: pd.Timestamp, clip_s: float, est: SegmentEstimate | None, reason: str = "") -> dict:
+    t1 = t0 + pd.Timedelta(seconds=clip_s)
+    f = est.fused if est is not None else None
+
+    def value(v: float | None) -> float:
+        return round(float(v), 3) if v is not None and math.isfinite(v) else float("nan")
+
+    return {"t_start_utc": iso_utc(t0), "t_end_utc": iso_utc(t1),
+            "wind_kmh": value(f.wind_kmh if f else None), "lo_kmh": value(f.lo_kmh if f else None),
+            "hi_kmh": value(f.hi_kmh if f else None), "n_trees": int(f.n_trees) if f else 0,
+            "reason": est.reason if est is not None else reason}
+
+
+def watch(source: str, out: str | Path, *, model: str | Path = "default", detector: str | Path = "default",
+          detector_backend: str = "auto", backend: str = "auto", cfg: WatchConfig | None = None,
+          crowns: str | Path | None = None, start_utc: str | None = None,
+          on_row: Callable[[dict], None] | None = None, state_hook: Callable[[LiveState], None] | None = None,
+          stop: threading.Event | None = None) -> WatchResult:
+    """Read ``source`` (a stream URL, a device, a growing file or a folder of drops,
+    :func:`~windcam.watch.sources.classify_source`) segment by segment until it ends or
+    ``stop`` is set, writing each segment's row into ``out/segments.csv``.
+
+    The motion model, detector, crowns (``crowns``: given boxes as for ``estimate``;
+    otherwise a crown map gathered over the last ``estimate.crowns.window_s`` of the stream,
+    refreshed each segment and where the view changes) and fusion are the estimate's.
+    Times: a dated file name, ``start_utc`` (the first run's first frame), or the arrival
+    clock, as ``watch.json`` says. ``state_hook`` receives the :class:`LiveState` the live
+    page reads, before the first frame.
+    """
+    from windcam._io import check_out_folder, folder_lock, write_json_atomic
+    from windcam.estimate.pipeline import LiveCrowns, open_estimate_detector, uses_crown_map
+    from windcam.estimate.run import open_motion_model
+    from windcam.video.names import start_or_none
+
+    cfg = cfg or WatchConfig()
+    spec_src = classify_source(str(source))
+    out = check_out_folder(out)
+    main = open_motion_model(model, threads=cfg.estimate.threads, backend=backend)
+    det = open_estimate_detector(detector, backend=detector_backend, cfg=cfg.estimate,
+                                 surveying=crowns is None and uses_crown_map(cfg.estimate))
+    start = start_or_none("stream", start_utc) if start_utc is not None else None
+    live = LiveCrowns(main.spec, cfg.estimate, given=crowns, detector=det)
+    stop = stop or threading.Event()
+    out.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out, "watch"):
+        meta = {"source": str(source), "kind": spec_src.kind, "model": str(main.path), "detector": str(detector),
+                "clip_s": main.spec.clip_s, "started_utc": iso_utc(pd.Timestamp.now(tz="UTC")), "clock": None,
+                "crowns_route": live.route}
+        state = LiveState(history=max(1, int(cfg.history_h * 3600 / main.spec.clip_s)), meta=meta)
+        if state_hook is not None:
+            state_hook(state)
+        log = SegmentLog(out)
+        try:
+            _loop(spec_src, main, det, live, cfg, start, log, state, out, stop, on_row, write_json_atomic)
+        finally:
+            stop.set()
+            log.close()
+            write_json_atomic(out / "watch.json", {**state.meta, **_summary(state.result)})
+    return state.result
+
+
+def _summary(result: WatchResult) -> dict:
+    """The counts and the latency (segment decoded → row written, s) of a watch so far."""
+    lat = sorted(result.latency_s)
+
+    def quantile(q: float) -> float | None:
+        return round(lat[min(len(lat) - 1, int(q * len(lat)))], 4) if lat else None
+
+    return {"rows": result.rows, "estimated": result.estimated, "behind": result.behind, "lost": result.lost,
+            "not_read": result.not_read, "latency_s_median": quantile(0.5), "latency_s_p95": quantile(0.95)}
+
+
+def _loop(spec_src: SourceSpec, main, det, live, cfg: WatchConfig, start, log: SegmentLog, state: LiveState,
+          out: Path, stop: threading.Event, on_row, write_json) -> None:
+    from windcam.estimate.pipeline import read_segment
+
+    q: queue.Queue = queue.Queue()
+    waiting = threading.Semaphore(cfg.queue_segments)
+    clocks: list[str] = []
+    runs = iter_runs(spec_src, stop=stop, open_timeout_s=cfg.open_timeout_s, read_timeout_s=cfg.read_timeout_s,
+                     reconnect_min_s=cfg.reconnect_min_s, reconnect_max_s=cfg.reconnect_max_s,
+                     follow_idle_s=cfg.follow_idle_s, poll_s=cfg.folder_poll_s, settle_s=cfg.folder_settle_s)
+    thread = threading.Thread(target=_segments, args=(runs, main.spec, cfg, start, q, stop, waiting, clocks,
+                                                      spec_src.live),
+                              name="watch:decode", daemon=True)
+    thread.start()
+    timer = StageTimer()
+    result = state.result
+    try:
+        while True:
+            try:
+                item = q.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            if item is None:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            if item.reset:
+                live.reset()
+                state.meta["clock"] = clocks[-1] if clocks else None
+                write_json(out / "watch.json", state.meta)
+                continue
+            est = None
+            state.meta["clock"] = clocks[-1] if clocks else None
+            if item.seg is not None:
+                try:
+                    m, known = live.add(item.seg)
+                    est = read_segment(item.seg, m, det, {"main": main}, cfg.estimate, known=known,
+                                       timer=timer)["main"]
+                finally:
+                    waiting.release()
+                if live.changed:
+                    state.crowns_png = live.png(item.seg)
+            row = _row(item.t0, main.spec.clip_s, est, item.reason)
+            log.append(row)
+            result.rows += 1
+            result.estimated += int(row["n_trees"] > 0)
+            result.behind += int(item.reason == BEHIND)
+            result.lost += int(item.reason == LOST)
+            result.not_read += int(item.reason.startswith("not read"))
+            if item.seg is not None:
+                result.latency_s.append(time.time() - item.ready_wall)
+                if len(result.latency_s) > 10_000:
+                    del result.latency_s[:5_000]
+            state.add(row)
+            if on_row is not None:
+                on_row(row)
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+
