@@ -22,7 +22,8 @@ from windcam.track.config import SortConfig
 from windcam.track.sort import Sort
 from windcam.video.reader import iter_frames, luma
 
-__all__ = ["Segment", "TreeTrack", "iter_segments", "kept_tracks", "segment_spec", "track_segment"]
+__all__ = ["Segment", "TreeTrack", "frame_images", "iter_segments", "kept_tracks", "segment_of", "segment_spec",
+           "track_segment"]
 
 
 @dataclass(frozen=True)
@@ -69,21 +70,26 @@ def segment_spec(spec: ClipSpec) -> ClipSpec:
     return spec.model_copy(update={"stride_s": spec.clip_s})
 
 
+def frame_images(frame: av.VideoFrame):  # -> Callable[[], tuple[np.ndarray, np.ndarray]]
+    """What a segment keeps of a sampled frame, made only if some segment samples it
+    (:meth:`~windcam.clips.windows.ClipAssembler.push`): its BGR image and its luma."""
+    return lambda: (frame.to_ndarray(format="bgr24"), luma(frame))
+
+
+def segment_of(window, asm: ClipAssembler) -> Segment:
+    """The :class:`Segment` of a completed window of ``asm`` (fed :func:`frame_images`)."""
+    return Segment(window.index, window.start_s, window.instants_s, [im[0] for im in window.images],
+                   [im[1] for im in window.images], float(asm.first_pts or 0.0))
+
+
 def iter_segments(video: str | Path, spec: ClipSpec, *, threads: int = 0) -> Iterator[Segment]:
     """Every complete segment of ``video`` (``spec`` as from :func:`segment_spec`), in order."""
     asm = ClipAssembler(spec)
-
-    def getter(frame: av.VideoFrame):
-        return lambda: (frame.to_ndarray(format="bgr24"), luma(frame))
-
-    def emit(windows) -> Iterator[Segment]:
-        for w in windows:
-            yield Segment(w.index, w.start_s, w.instants_s, [im[0] for im in w.images], [im[1] for im in w.images],
-                          float(asm.first_pts or 0.0))
-
     for pts, frame in iter_frames(video, threads=threads, prefetch=8):
-        yield from emit(asm.push(pts, getter(frame)))
-    yield from emit(asm.finish())
+        for w in asm.push(pts, frame_images(frame)):
+            yield segment_of(w, asm)
+    for w in asm.finish():
+        yield segment_of(w, asm)
 
 
 def track_segment(dets: list[Detections], cfg: SortConfig | None = None) -> list[TreeTrack]:

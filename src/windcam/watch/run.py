@@ -115,7 +115,7 @@ def _segments(runs: Iterator[Run], spec, cfg: WatchConfig, start_utc: pd.Timesta
               stop: threading.Event, waiting: threading.Semaphore, clocks: list[str], live: bool) -> None:
     """The decoding thread: every run's segments (or rows for those not read) onto ``out``."""
     from windcam.clips.windows import ClipAssembler
-    from windcam.video.reader import luma
+    from windcam.estimate.segments import frame_images, segment_of
 
     clip_s = spec.clip_s
     lost_since: pd.Timestamp | None = None
@@ -148,18 +148,13 @@ def _segments(runs: Iterator[Run], spec, cfg: WatchConfig, start_utc: pd.Timesta
                     asm = ClipAssembler(spec)
                     origin = t
                 size = (frame.width, frame.height)
-
-                def image(f=frame):
-                    return lambda: (f.to_ndarray(format="bgr24"), luma(f))
-
-                for w in asm.push(pts, image()):
+                for w in asm.push(pts, frame_images(frame)):
                     if clocks[-1] == "arrival" and w.index == 0 and run.realtime() is not None:
                         # the sender's wall clock (RTCP), known by the end of the first segment
                         origin = pd.Timestamp(run.realtime() + (asm.first_pts or 0.0), unit="s", tz="UTC")
                         clocks[-1] = RTCP
                     t0 = origin + pd.Timedelta(seconds=round(w.start_s - (asm.first_pts or 0.0), 6))  # to 1 µs
-                    seg = Segment(w.index, w.start_s, w.instants_s, [im[0] for im in w.images],
-                                  [im[1] for im in w.images], float(asm.first_pts or 0.0))
+                    seg = segment_of(w, asm)
                     count += 1
                     if (count - 1) % cfg.every:
                         out.put(_Item(t0, reason=f"not read (one segment in {cfg.every})"))
