@@ -148,29 +148,29 @@ def _leading_times(items: Iterator[tuple[int | None, av.VideoFrame]],
     """``(pts, frame)`` with the stream's first frames that lack a timestamp (an RTSP stream's
     keyframe before its clock is set) given one, extrapolated back from the spacing of the
     first two timestamps; a timestamp missing later stays None (the caller's error)."""
+    items = iter(items)
     leading: list[av.VideoFrame] = []
-    first: tuple[int, av.VideoFrame] | None = None
     for pts, frame in items:
-        if first is None and pts is None and leading is not None:
-            leading.append(frame)
-            continue
-        if first is None and leading is not None:
-            if pts is not None and leading:
-                first = (pts, frame)  # wait for the second timestamp: the spacing
-                continue
-            leading = None  # type: ignore[assignment]
-        elif first is not None:
-            step = pts - first[0] if pts is not None else 0
-            kept = leading[-_MAX_LEADING:] if step > 0 else []
-            if len(kept) < len(leading):
-                logger.info("%s: %d first frame(s) without a timestamp dropped", path, len(leading) - len(kept))
-            for k, early in enumerate(kept):
-                yield first[0] - (len(kept) - k) * step, early
-            yield first
-            first, leading = None, None  # type: ignore[assignment]
+        if pts is not None:
+            break
+        leading.append(frame)
+    else:
+        return  # not one timestamp
+    if not leading:
         yield pts, frame
-    if first is not None:
-        yield first
+        yield from items
+        return
+    second = next(items, None)
+    step = second[0] - pts if second is not None and second[0] is not None else 0
+    kept = leading[-_MAX_LEADING:] if step > 0 else []
+    if len(kept) < len(leading):
+        logger.info("%s: %d first frame(s) without a timestamp dropped", path, len(leading) - len(kept))
+    for k, early in enumerate(kept):
+        yield pts - (len(kept) - k) * step, early
+    yield pts, frame
+    if second is not None:
+        yield second
+    yield from items
 
 
 def _decode(path: str | Path, *, threads: int = 0) -> Iterator[tuple[float, av.VideoFrame]]:
