@@ -72,10 +72,7 @@ class LiveState:
 
     def snapshot(self) -> tuple[list[dict], dict, dict]:
         with self._lock:
-            r = self.result
-            counts = {"rows": r.rows, "estimated": r.estimated, "behind": r.behind, "not_read": r.not_read,
-                      "lost": r.lost}
-            return list(self.rows), dict(self.meta), counts
+            return list(self.rows), dict(self.meta), _summary(self.result)
 
 
 @dataclass(frozen=True)
