@@ -30,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).parent.parent))
 from tests.tiny_dataset import make_dataset
 
 from _util import best_of, machine
+from windcam.clips import BINS_KMH, ClipSpec
 from windcam.dataset.flow import add_flow
 from windcam.models import create_model
 from windcam.models.backend import OnnxBackend, TorchBackend, export_onnx
@@ -67,8 +68,8 @@ def loader_speed(ds: ClipDataset, n: int) -> float:
 def inference_ms(root: Path, name: str, size: int, repeat: int) -> tuple[float, float]:
     model = create_model(name, task="regression").eval()
     channels = model.in_channels
-    header = {"model": name, "in_channels": channels, "task": "regression", "bins_kmh": [5, 10, 15, 20, 25, 30, 35],
-              "norm": {"mean": 0.5, "std": 0.2}, "clip": {"out_size": size, "n_frames": 20, "clip_s": 2.7}}
+    header = {"model": name, "in_channels": channels, "task": "regression", "bins_kmh": list(BINS_KMH),
+              "norm": {"mean": 0.5, "std": 0.2}, "clip": ClipSpec(out_size=size).model_dump()}
     path = save_checkpoint(root / f"{name}.safetensors", header,
                            {f"model.{k}": v for k, v in model.state_dict().items()})
     export_onnx(path)

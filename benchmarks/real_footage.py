@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from windcam.estimate.config import EstimateConfig
 from windcam.estimate.video import estimate_video
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
         w = r.segments["wind_kmh"].to_numpy()
         ok = np.isfinite(w)
         crowns = ", ".join(f"{c['crown_id']}: {tuple(round(v) for v in c['xyxy'])} ({c['confidence']:.2f})"
-                           for c in doc["crowns"] if c["confidence"] >= 0.4) or "–"
+                           for c in doc["crowns"] if c["confidence"] >= EstimateConfig().c_min) or "–"
         rng = f"{w[ok].min():.1f}–{w[ok].max():.1f}" if ok.any() else "–"
         med = f"{np.median(w[ok]):.1f}" if ok.any() else "–"
         print(f"| {clip.name} | {args.detector} | {ok.sum()} of {len(w)} | {med} | {rng} | {crowns} |", flush=True)

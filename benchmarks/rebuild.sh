@@ -26,7 +26,7 @@ case "$name" in
     cp "$out/run/best.safetensors" "$assets/motion/motion-cnn.safetensors"
     cp "$out/run/best.onnx" "$assets/motion/motion-cnn.onnx" ;;
   moving)
-    bash "$here/motion/run_moving.sh" "$out" tracks
+    bash "$here/motion/run_moving.sh" "$out"
     cp "$out/run/best.safetensors" "$assets/motion/motion-cnn-moving.safetensors"
     cp "$out/run/best.onnx" "$assets/motion/motion-cnn-moving.onnx" ;;
   *) echo "rebuild.sh: the model is detector, motion, capture or moving, not '$name'" >&2; exit 2 ;;

@@ -70,7 +70,7 @@ def network_attempts(monkeypatch: pytest.MonkeyPatch) -> list[object]:
 
 @pytest.fixture(scope="session")
 def bench_script() -> Callable[[str], object]:
-    """Load a script under benchmarks/ as a module: ``bench_script("motion/crown_videos.py")``."""
+    """Load a script under benchmarks/ as a module: ``bench_script("motion/crown_tracks.py")``."""
 
     def load(rel: str) -> object:
         spec = importlib.util.spec_from_file_location(Path(rel).stem, BENCHMARKS / rel)

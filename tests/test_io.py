@@ -6,9 +6,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from windcam._io import atomic_path, write_bytes_atomic, write_json_atomic
 from windcam.cli._common import render_error
 from windcam.errors import StationDataError
+from windcam.io import atomic_path, write_bytes_atomic, write_json_atomic
 from windcam.timeutil import iso_utc
 
 
@@ -47,8 +47,8 @@ def test_render_error_maps_named_settings_to_flags_only():
 
 
 def test_owned_folder_refuses_a_second_run_while_the_first_holds_it(tmp_path):
-    from windcam._io import owned_folder
     from windcam.errors import ConfigError
+    from windcam.io import owned_folder
 
     with owned_folder(tmp_path / "out", outputs=("a.csv",), command="estimate") as stage:
         with pytest.raises(ConfigError, match=r"another windcam run \(windcam estimate, pid \d+\)"), \
@@ -60,8 +60,8 @@ def test_owned_folder_refuses_a_second_run_while_the_first_holds_it(tmp_path):
 
 
 def test_owned_folder_refuses_an_earlier_run_unless_overwrite_then_replaces_it_whole(tmp_path):
-    from windcam._io import owned_folder
     from windcam.errors import ConfigError
+    from windcam.io import owned_folder
 
     out = tmp_path / "out"
     out.mkdir()
@@ -79,7 +79,7 @@ def test_owned_folder_refuses_an_earlier_run_unless_overwrite_then_replaces_it_w
 
 
 def test_a_failed_run_leaves_nothing(tmp_path):
-    from windcam._io import owned_folder
+    from windcam.io import owned_folder
 
     with pytest.raises(RuntimeError), \
             owned_folder(tmp_path / "new" / "out", outputs=("a.csv",), command="estimate") as stage:
@@ -97,8 +97,8 @@ def test_a_failed_run_leaves_nothing(tmp_path):
 
 
 def test_check_out_file(tmp_path):
-    from windcam._io import check_out_file
     from windcam.errors import ConfigError
+    from windcam.io import check_out_file
 
     (tmp_path / "f").write_text("x")
     assert check_out_file(tmp_path / "new" / "w.csv") == tmp_path / "new" / "w.csv"

@@ -47,3 +47,36 @@ def test_the_scan_sees_a_reintroduced_import(tmp_path):
     path = tmp_path / "m.py"
     path.write_text("def f():\n    from windcam.train.data import Norm\n")
     assert "windcam.train.data" in _imports(path)
+
+
+ROOT = SRC.parents[1]
+
+
+def _private_imports(path: Path) -> set[str]:
+    """``module: name`` for each import of a private windcam module or name (a leading ``_``)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("windcam"):
+            if any(part.startswith("_") for part in node.module.split(".")):
+                found.add(node.module)
+            found |= {f"{node.module}: {a.name}" for a in node.names
+                      if a.name.startswith("_") and not a.name.endswith("__")}  # __version__ is public
+        elif isinstance(node, ast.Import):
+            found |= {a.name for a in node.names
+                      if a.name.startswith("windcam") and any(p.startswith("_") for p in a.name.split("."))}
+    return found
+
+
+@pytest.mark.parametrize("where", ["src/windcam/bench", "benchmarks"])
+def test_the_study_uses_only_public_names(where):
+    """``windcam bench`` and the benchmark scripts are the study: they use the library as a
+    user would, through public modules and names only."""
+    bad = {f"{p.relative_to(ROOT)}: {m}" for p in sorted((ROOT / where).rglob("*.py")) for m in _private_imports(p)}
+    assert not bad, sorted(bad)
+
+
+def test_the_private_scan_can_fail(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text("from windcam.sim.scene import _draw_tree, project\nimport windcam._secret\n"
+                    "from windcam.cli._common import console\n")
+    assert _private_imports(path) == {"windcam.sim.scene: _draw_tree", "windcam._secret", "windcam.cli._common"}

@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from tests.reliability_cases import CASES, run_case
-from windcam._io import TEMP_MARK
+from windcam.io import TEMP_MARK
 
 
 def leftovers(folder) -> list[str]:
@@ -143,7 +143,7 @@ def test_two_estimates_into_one_folder_the_second_is_refused_the_first_completes
     """Run A holds the folder (stopped mid-run with SIGSTOP, so the timing is certain); run B
     into the same folder is refused with one line; A then completes with all its files."""
     from tests.reliability_cases import TREE
-    from windcam._io import LOCK_NAME
+    from windcam.io import LOCK_NAME
 
     args = ["estimate", str(TREE), "--start-utc", "2024-05-01T12:00:00Z", "--out", "e"]
     first = start(args, tmp_path)

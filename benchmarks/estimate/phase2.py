@@ -45,7 +45,7 @@ from windcam.bench.report import ROWS as TABLE_ROWS
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.pipeline import open_estimate_detector
 
-C_MIN = 0.4
+C_MIN = EstimateConfig().c_min
 SWEEP = (0.3, 0.4, 0.5, 0.6, 0.7)
 #: Table 5.4's rows (windcam.bench.report, their one owner) this benchmark's two models read.
 ROWS = [row for row in TABLE_ROWS if row[2] in ("grey_kmh", "flow_kmh")]

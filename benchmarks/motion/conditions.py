@@ -149,7 +149,7 @@ def _readings(models: dict[str, str], baseline, folder: Path) -> pd.DataFrame:
 
     root = folder / "dataset"
     meta = dataset_flow_features(root, "test")
-    meta["true_kmh"] = true_wind_for_clips(meta, folder / "sim", ClipSpec(clip_s=2.7, out_size=112))
+    meta["true_kmh"] = true_wind_for_clips(meta, folder / "sim", ClipSpec(out_size=112))
     meta["flow baseline"] = baseline.predict(meta["flow_mean"].to_numpy())
     for name, ckpt in models.items():
         backend = open_backend(ckpt, backend="onnx", threads=2)

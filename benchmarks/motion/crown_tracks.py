@@ -13,9 +13,9 @@ one) cropped along the estimate's own moving-camera window
 (``windcam.estimate.run.tree_frames``: fitted on the boxes clear of the frame's edge,
 sub-pixel, edge pixels repeated past the frame) at 224x224, with a JSON sidecar holding its
 UTC start, so ``windcam dataset build`` labels it by the station and splits it by day like
-any tripod video. Unlike ``crown_videos.py`` (true boxes of wholly visible crowns) the
-pieces hold what the estimate meets: the detector's boxes, crowns entering and leaving the
-frame, crowns crossing each other.
+any tripod video. The pieces hold what the estimate meets: the detector's boxes, crowns
+entering and leaving the frame, crowns crossing each other (pieces cut along the true boxes
+of wholly visible crowns read the vehicle worse: docs/notes/vehicle.md).
 """
 
 from __future__ import annotations

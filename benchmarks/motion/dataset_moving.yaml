@@ -1,5 +1,5 @@
 # The per-tree clips of the moving-camera motion-cnn: the tripod crowns of dataset.yaml plus
-# the crowns of simulated drives, cut by crown_videos.py along the estimate's moving-camera
+# the crowns of simulated drives, cut by crown_tracks.py along the estimate's moving-camera
 # window. Same clip recipe as dataset.yaml; no occlusion filter either (a background
 # sweeping behind a crown changes most pixels, and windcam estimate feeds every tracked
 # crown unfiltered).

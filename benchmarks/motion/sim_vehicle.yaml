@@ -1,8 +1,8 @@
 # Moving-camera training crowns for the motion model (docs/models.md): multi-tree scenes
 # seen from a vehicle at 6 m/s, every species, bare to full leaf, the default look
 # randomisation; days of 2022, so that no day meets the tripod campaign (sim.yaml, 2023-2024)
-# or the 2025 evaluation campaigns. benchmarks/motion/crown_videos.py cuts each tree that
-# stays whole in view into its own video, its window following the crown as
+# or the 2025 evaluation campaigns. benchmarks/motion/crown_tracks.py cuts each crown the
+# estimate tracks into its own video, its window following the crown as
 # windcam estimate's moving-camera window does.
 preset: phase2
 days: 120

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Build OUT_DIR/dataset.yaml into a dataset, train motion-cnn on it with train.yaml
 # (resuming an interrupted run), export ONNX and evaluate on the test days; the last steps
-# of run_moving.sh and run_vehicle.sh.
+# of run_moving.sh.
 #   bash benchmarks/motion/train_eval.sh OUT_DIR [TRAIN_YAML]   (default: train.yaml here)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"

@@ -107,7 +107,9 @@ def main() -> None:
         server.kill()
     reader.join(timeout=10)
     rows = [r for _, r in lines]
-    clip_s = 2.7
+    from windcam.clips import ClipSpec
+
+    clip_s = ClipSpec().clip_s
     expected = int(args.minutes * 60 / clip_s)
     latency = np.array([w - pd.Timestamp(r["t_end_utc"]).timestamp() for w, r in lines if r["n_trees"] > 0])
     frame = pd.DataFrame(samples, columns=["t_s", "rss_mib", "cpu_s"])

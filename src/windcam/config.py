@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import difflib
 import logging
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -80,7 +81,7 @@ def _range_of(model: type[BaseModel] | None, name: str) -> str:
     return f"{left}, {right}"
 
 
-def _format_error(model: type[BaseModel], err: dict[str, Any], source: str) -> str:
+def _format_error(model: type[BaseModel], err: Mapping[str, Any], source: str) -> str:
     loc = tuple(err["loc"])
     key = ".".join(str(p) for p in loc)
     owner = _model_at(model, loc)

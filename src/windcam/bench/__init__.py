@@ -20,10 +20,10 @@ def run_bench(cfg: BenchConfig, out: str | Path, *, size: str = "custom", stages
               rerun: Iterable[str] = (), on_stage: Callable[[str, str], None] | None = None) -> list[StageRun]:
     """Run the benchmark into ``out``; ``stages`` limits it to those stages and what they need;
     ``rerun`` runs those stages and everything downstream again even when cached."""
-    from windcam._io import check_out_folder, write_text_atomic
     from windcam.bench.runner import plan
     from windcam.bench.stages import STAGES, BenchContext
     from windcam.config import dump_config
+    from windcam.io import check_out_folder, write_text_atomic
 
     rerun = list(rerun)
     plan(STAGES, stages)  # unknown stage names fail before anything is written

@@ -28,7 +28,7 @@ from windcam.estimate.pipeline import iter_estimates, open_crowns
 from windcam.estimate.run import MotionModel, SegmentEstimate, open_motion_model
 from windcam.estimate.segments import Segment
 from windcam.evaluate.metrics import block_groups, bootstrap, regression_report
-from windcam.video.names import start_or_none
+from windcam.video.names import start_time_for
 from windcam.video.reader import probe
 
 logger = logging.getLogger(__name__)
@@ -81,7 +81,7 @@ def run_campaign(sim: str | Path, name: str, models: dict[str, MotionModel], det
     rows = []
     videos = sorted((sim / "videos").glob("*.mp4"))
     for n, video in enumerate(videos, 1):
-        start = start_or_none(video, None)
+        start = start_time_for(video)
         day = str(start.date())
         if keep is not None and day not in keep:
             continue

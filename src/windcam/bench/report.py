@@ -15,12 +15,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from windcam._io import save_figure_atomic, write_json_atomic, write_text_atomic
 from windcam.bench import seed_numbers as seed
 from windcam.bench.phase2 import KEYS, ablation, coverage, paired_ratio, resampling_groups, segment_table, sweep
 from windcam.clips.labels import BINS_KMH, bin_names, class_ids
 from windcam.evaluate.metrics import block_groups, paired_difference
 from windcam.evaluate.report import CSS, embed_png
+from windcam.io import save_figure_atomic, write_json_atomic, write_text_atomic
 
 __all__ = ["Table", "write_report"]
 
@@ -319,7 +319,7 @@ def table_floor(out: Path) -> Table:
 
 # ------------------------------------------------------------------ figures
 def _plot_phase2(trees: pd.DataFrame, p2: dict[str, Any], fusion: str, folder: Path) -> list[Path]:
-    from windcam._io import pyplot
+    from windcam.io import pyplot
 
     plt = pyplot()
     fig, axes = plt.subplots(1, len(p2), figsize=(5 * len(p2), 4.5), squeeze=False)

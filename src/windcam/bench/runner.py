@@ -23,8 +23,8 @@ from pathlib import Path
 from typing import Any
 
 from windcam import __version__
-from windcam._io import write_json_atomic
 from windcam.errors import ConfigError
+from windcam.io import write_json_atomic
 
 logger = logging.getLogger(__name__)
 

@@ -18,9 +18,9 @@ from typing import Any
 
 import pandas as pd
 
-from windcam._io import write_json_atomic, write_text_atomic
 from windcam.bench.config import BenchConfig
 from windcam.bench.runner import Stage
+from windcam.io import write_json_atomic, write_text_atomic
 
 logger = logging.getLogger(__name__)
 
@@ -101,11 +101,11 @@ def _dataset_phase1_seed(ctx: BenchContext, folder: Path) -> dict[str, Any]:
 def _dataset_phase2(ctx: BenchContext, folder: Path) -> dict[str, Any]:
     """Table 4.5: the Phase-2 days split chronologically into detector / validation / test."""
     from windcam.clips.splits import split_days
-    from windcam.video.names import start_or_none
+    from windcam.video.names import start_time_for
 
     sim = ctx.stage("sim-phase2-fixed") / "sim"
     per_video = int(ctx.cfg.phase2.sim.minutes * 60 // ctx.cfg.phase1_data.clip.clip_s)
-    rows = [{"video": v.stem, "day": str(start_or_none(v, None).date()), "segments": per_video}
+    rows = [{"video": v.stem, "day": str(start_time_for(v).date()), "segments": per_video}
             for v in sorted((sim / "videos").glob("*.mp4"))]
     table = pd.DataFrame(rows)
     split = split_days(table["day"], ctx.cfg.phase2.split)
@@ -121,7 +121,7 @@ def _train_cfg(ctx: BenchContext, dataset: Path, model: str, task: str, *, max_e
 
     t = ctx.cfg.train
     epochs = max_epochs or (t.max_epochs_motion if model.startswith("motion-cnn") else t.max_epochs_phase1)
-    return TrainConfig(dataset=str(dataset.resolve()), model=model, task=task, threads=t.threads,  # type: ignore[arg-type]
+    return TrainConfig(dataset=str(dataset.resolve()), model=model, task=task, threads=t.threads,
                        device=t.device, epoch_clips=t.epoch_clips, max_epochs=epochs)
 
 
@@ -196,7 +196,7 @@ def _baseline_flow(ctx: BenchContext, folder: Path) -> dict[str, Any]:
     train = dataset_flow_features(ds, "train")
     base = fit_flow_baseline(train["flow_mean"].to_numpy(), train["wind_kmh"].to_numpy())
     write_json_atomic(folder / "flow_baseline.json", base.to_dict())
-    scored = {}
+    scored: dict[str, tuple[pd.DataFrame, dict[str, Any]]] = {}
     for split, name in (("test", "metrics.json"), ("val", "metrics_val.json")):
         clips = dataset_flow_features(ds, split)
         if not len(clips):

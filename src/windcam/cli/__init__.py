@@ -171,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:
         if state["debug"] or "--debug" in args:
             raise
-        from windcam._io import target_of_temp
+        from windcam.io import target_of_temp
 
         where = " -> ".join(str(target_of_temp(f)) for f in (exc.filename, exc.filename2) if f is not None)
         _error_line(f"{where}: {exc.strerror or exc}" if where else str(exc))

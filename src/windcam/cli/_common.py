@@ -8,13 +8,23 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import TYPE_CHECKING, Annotated, Any, Optional
 
 import typer
 from rich.console import Console
 
 from windcam.errors import ConfigError, WindcamError
 from windcam.progress import Progress, ProgressUpdate
+
+if TYPE_CHECKING:
+    from rich.progress import TaskID
+
+
+def config_help(model: type[Any], name: str) -> str:
+    """An option's help text from its config field: the field's description and default
+    (the config class owns both; the CLI never restates them)."""
+    field = model.model_fields[name]
+    return f"{(field.description or '').rstrip('.')} (default {field.default})."
 
 
 def _console(*, stderr: bool = False) -> Console:
@@ -87,16 +97,17 @@ def progress_display(title: str, *, transient: bool = False, line_every_s: float
     """A :data:`~windcam.progress.Progress` callback shown as rich bars on a terminal, or as
     a plain line per item (and every ``line_every_s``) when stderr is not a terminal."""
     if not err_console.is_terminal:
-        last = {"t": 0.0, "task": None}
+        last_t = [0.0]
+        last_task: list[str | None] = [None]
 
         def plain(u: ProgressUpdate) -> None:
             now = time.monotonic()
             finished = u.total is not None and u.done >= u.total
-            if u.task != last["task"] or finished or now - last["t"] >= line_every_s:
+            if u.task != last_task[0] or finished or now - last_t[0] >= line_every_s:
                 extra = "".join(f", {k} {v}" for k, v in u.info.items())
                 total = f"/{u.total}" if u.total else ""
                 print(f"{title}: {u.task} {u.done}{total}{extra}", file=sys.stderr, flush=True)
-                last.update(t=now, task=u.task)
+                last_t[0], last_task[0] = now, u.task
 
         yield plain
         return
@@ -105,7 +116,7 @@ def progress_display(title: str, *, transient: bool = False, line_every_s: float
 
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
     with Bars(*columns, console=err_console, transient=transient) as bars:
-        tasks: dict[str, int] = {}
+        tasks: dict[str, TaskID] = {}
         item: list[str] = []
 
         def show(u: ProgressUpdate) -> None:

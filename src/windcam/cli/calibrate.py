@@ -25,8 +25,8 @@ def calibrate(
 ) -> None:
     """Fit a monotone map from the runs' per-tree readings to the station (isotonic), and
     score it on the days it did not see; apply it with `windcam estimate --calibration`."""
-    from windcam._io import write_json_atomic
     from windcam.calibrate import calibrate_runs
+    from windcam.io import write_json_atomic
 
     if out.is_dir():
         raise ConfigError(f"--out {out} is a folder; name the calibration file to write (e.g. {out / 'cal.json'})")

@@ -8,12 +8,18 @@ from typing import Annotated, Optional
 
 import typer
 
-from windcam.cli._common import console, pair, progress_display
+from windcam.cli._common import config_help, console, pair, progress_display
 from windcam.errors import ConfigError
 
 app = typer.Typer(help="Tree-crown detectors: annotate, train, evaluate, export, run.", no_args_is_help=True)
 
 _WEIGHTS = "Detector: 'default' (shipped YOLOv8n), 'vegetation' (no weights), a .pt or an .onnx file."
+
+
+def _detect_help(name: str) -> str:
+    from windcam.detect.config import DetectConfig
+
+    return config_help(DetectConfig, name)
 
 
 def _detect_config(config: Path | None, **overrides: object):  # -> DetectConfig
@@ -124,8 +130,8 @@ def eval_(
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Also write the JSON here.")] = None,
 ) -> None:
     """mAP@50, mAP@50-95, precision, recall as JSON (windcam's evaluator, every backend alike)."""
-    from windcam._io import write_json_atomic
     from windcam.detect.evaluate import evaluate_detector
+    from windcam.io import write_json_atomic
 
     cfg = _detect_config(config, imgsz=imgsz)
     with progress_display("frames", transient=True) as progress:
@@ -162,7 +168,7 @@ def run(
     every: Annotated[int, typer.Option("--every", help="Detect on every N-th frame.")] = 1,
     imgsz: Annotated[Optional[int], typer.Option("--imgsz", help="Input size, px (default: the model's "
                                                                  "training size).")] = None,
-    conf: Annotated[Optional[float], typer.Option("--conf", help="Confidence threshold (default 0.35).")] = None,
+    conf: Annotated[Optional[float], typer.Option("--conf", help=_detect_help("conf_threshold"))] = None,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="DetectConfig YAML.")] = None,
     no_video: Annotated[bool, typer.Option("--no-video", help="Skip annotated.mp4.")] = False,
 ) -> None:

@@ -24,7 +24,9 @@ def _box(text: str, name: str) -> tuple[int, int, int, int]:
         values = ()
     if len(values) != 4 or values[2] <= values[0] or values[3] <= values[1]:
         raise ConfigError(f"{name} {text!r}: expected x1,y1,x2,y2 in video pixels with x2 > x1 and y2 > y1")
-    return values  # type: ignore[return-value]
+    from windcam.detect.boxes import int_xyxy
+
+    return int_xyxy(values)
 
 
 def _fmt(v: object) -> str:

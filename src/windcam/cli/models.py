@@ -113,11 +113,13 @@ def predict(
         parts = crop.split(",")
         if len(parts) != 4:
             raise ConfigError(f"--crop {crop!r}: expected x1,y1,x2,y2")
-        box = tuple(int(p) for p in parts)
+        from windcam.detect.boxes import int_xyxy
+
+        box = int_xyxy([int(p) for p in parts])
     with progress_display("clips", transient=True) as progress:
         result = predict_video(checkpoint, video, out, start_utc=start_utc,
                                station=[str(s) for s in station] if station else None, lst_offset_h=lst_offset,
-                               backend=backend, crop=box, progress=progress)  # type: ignore[arg-type]
+                               backend=backend, crop=box, progress=progress)
     w = result.table["wind_kmh"]
     console.print(f"{len(w)} clips: wind {w.mean():.1f} km/h mean ({w.min():.1f} – {w.max():.1f}); "
                   f"{out / 'predictions.csv'}")

@@ -7,15 +7,13 @@ from typing import Annotated, Optional
 
 import typer
 
-from windcam.cli._common import console
+from windcam.cli._common import config_help, console
 
 
 def _help(name: str) -> str:
-    """An option's help: its SortConfig field's description and default."""
     from windcam.track.config import SortConfig
 
-    field = SortConfig.model_fields[name]
-    return f"{(field.description or '').rstrip('.')} (default {field.default})."
+    return config_help(SortConfig, name)
 
 
 def track(

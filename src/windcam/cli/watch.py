@@ -70,7 +70,7 @@ def watch(
         err_console.print(f"live page: {server.url}", highlight=False)
 
     def line(row: dict) -> None:
-        from windcam._io import json_safe
+        from windcam.io import json_safe
 
         sys.stdout.write(json.dumps(json_safe(row)) + "\n")
         sys.stdout.flush()

@@ -104,7 +104,7 @@ def weather_parse(
     config: ConfigOpt = None,
 ) -> None:
     """Write the normalised UTC series as time_utc,wind_kmh,gust_kmh,dir_deg,flag."""
-    from windcam._io import check_out_file
+    from windcam.io import check_out_file
     from windcam.weather import read_station_files, write_plain_csv
 
     cfg = _weather_config(config, lst_offset)
@@ -133,7 +133,8 @@ def weather_fetch(
     from windcam.weather.fetch import fetch_bulk_hourly, fetch_geomet_hourly
 
     cfg = load_config(config, FetchConfig, section="fetch") if config else FetchConfig()
-    overrides = {k: v for k, v in {"timeout_s": timeout, "retries": retries}.items() if v is not None}
+    given = {"timeout_s": timeout, "retries": retries}
+    overrides: dict[str, object] = {k: v for k, v in given.items() if v is not None}
     if base_url is not None:
         overrides["base_url" if source == "bulk" else "geomet_url"] = base_url
     if overrides:

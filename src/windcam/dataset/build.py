@@ -25,6 +25,7 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -33,13 +34,13 @@ import yaml
 
 from windcam import __version__
 from windcam._dask import dask_client
-from windcam._io import atomic_path, write_bytes_atomic, write_json_atomic, write_text_atomic
 from windcam.clips import SPLITS, ClipAssembler, ClipWindow, bin_names, class_ids, split_days
 from windcam.clips.stream import iter_clips
 from windcam.dataset.config import DatasetConfig
 from windcam.errors import DatasetError, VideoError
 from windcam.features.quality import blur_variance, occlusion_fraction
 from windcam.features.transform import crop_box
+from windcam.io import atomic_path, write_bytes_atomic, write_json_atomic, write_text_atomic
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc
 from windcam.video.names import sidecar_crop, start_time_for, unmatched_keys
@@ -76,14 +77,14 @@ class VideoJob:
 
 
 # ---------------------------------------------------------------------------- one video
-def _new_result(job: VideoJob) -> dict[str, object]:
+def _new_result(job: VideoJob) -> dict[str, Any]:
     return {"video": job.path, "key": job.key, "start_utc": iso_utc(job.start_utc_ns), "day": job.day,
             "rows": [], "dropped": [], "drops": dict.fromkeys(DROP_REASONS, 0), "frames": 0,
             "duration_s": 0.0, "windows": 0, "error": None, "hist": [0] * 256}
 
 
 def _check_video(job: VideoJob, cfg: DatasetConfig,
-                 series: WindSeries) -> tuple[VideoInfo, tuple[int, ...] | None]:
+                 series: WindSeries) -> tuple[VideoInfo, tuple[int, int, int, int] | None]:
     """The video's facts and crop box (None when clips are cut per crown), after the checks
     that need no decoding."""
     info = probe(job.path)
@@ -110,11 +111,11 @@ class _ClipSink:
     """Labels, filters and writes the clips of one video as they come out of the assembler."""
 
     def __init__(self, job: VideoJob, cfg: DatasetConfig, series: WindSeries, folder: Path,
-                 result: dict[str, object]) -> None:
+                 result: dict[str, Any]) -> None:
         self.job, self.cfg, self.series, self.folder = job, cfg, series, folder
-        self.rows: list[dict[str, object]] = result["rows"]  # type: ignore[assignment]
-        self.dropped: list[dict[str, object]] = result["dropped"]  # type: ignore[assignment]
-        self.drops: dict[str, int] = result["drops"]  # type: ignore[assignment]
+        self.rows: list[dict[str, Any]] = result["rows"]
+        self.dropped: list[dict[str, Any]] = result["dropped"]
+        self.drops: dict[str, int] = result["drops"]
         self.hist = np.zeros(256, np.int64)
         self.max_gap = pd.Timedelta(seconds=cfg.max_gap_s) if cfg.max_gap_s else None
         self.first_pts = 0.0
@@ -132,7 +133,7 @@ class _ClipSink:
         self.add(clip.stack(), start_s=clip.start_s, index=int(clip.index), start_frame=int(clip.frame_index[0]))
 
     def add(self, frames: np.ndarray, *, start_s: float, index: int, start_frame: int | None,
-            extra: dict[str, object] | None = None, reason: str | None = None) -> None:
+            extra: dict[str, Any] | None = None, reason: str | None = None) -> None:
         """Label one clip (n, S, S) uint8 starting at ``start_s`` (the video's timestamps),
         then drop it (``reason``, or the build's own rules) or write it."""
         start_ns = self.job.start_utc_ns + int(round((start_s - self.first_pts) * 1e9))
@@ -156,7 +157,7 @@ class _ClipSink:
         self.rows.append(record)
 
 
-def _decode_into(job: VideoJob, cfg: DatasetConfig, box: tuple[int, ...], sink: _ClipSink,
+def _decode_into(job: VideoJob, cfg: DatasetConfig, box: tuple[int, int, int, int], sink: _ClipSink,
                  asm: ClipAssembler, progress: Callable[[int], None] | None) -> None:
     """Decode the video once and feed every clip into ``sink``."""
 
@@ -166,7 +167,7 @@ def _decode_into(job: VideoJob, cfg: DatasetConfig, box: tuple[int, ...], sink: 
         if progress and n % 64 == 0:
             progress(n)
 
-    for clip in iter_clips(job.path, cfg.clip, box, threads=cfg.decode_threads,  # type: ignore[arg-type]
+    for clip in iter_clips(job.path, cfg.clip, box, threads=cfg.decode_threads,
                            assembler=asm, on_frame=on_frame):
         sink(clip)
     if progress:
@@ -206,7 +207,7 @@ def _cut_crowns(job: VideoJob, cfg: DatasetConfig, info: VideoInfo, sink: _ClipS
 
 
 def process_video(job: VideoJob, cfg: DatasetConfig, series: WindSeries, work: str,
-                  progress: Callable[[int], None] | None = None, strict: bool = False) -> dict[str, object]:
+                  progress: Callable[[int], None] | None = None, strict: bool = False) -> dict[str, Any]:
     """Cut one video into clips under ``work/<job.key>/`` and return its result (JSON-able).
 
     A finished video (its ``result.json`` exists) is not decoded again. A video that is
@@ -362,23 +363,23 @@ def _plan_jobs(cfg: DatasetConfig, videos: list[Path], base: Path, strict: bool,
     return jobs
 
 
-def _assign_splits(cfg: DatasetConfig, jobs: list[VideoJob], results: list[dict[str, object]]) -> list[VideoJob]:
+def _assign_splits(cfg: DatasetConfig, jobs: list[VideoJob], results: list[dict[str, Any]]) -> list[VideoJob]:
     """Split the recording days of the videos that gave at least one window (kept or
     dropped); a video that gave none takes no day (its split is ``""``)."""
-    days = split_days([j.day for j, r in zip(jobs, results, strict=True) if int(r["windows"]) > 0], cfg.split)  # type: ignore[call-overload]
+    days = split_days([j.day for j, r in zip(jobs, results, strict=True) if int(r["windows"]) > 0], cfg.split)
     return [dataclasses.replace(j, split=days.get(j.day, "")) for j in jobs]
 
 
-def _check_splits(out: Path, jobs: list[VideoJob], results: list[dict[str, object]],
+def _check_splits(out: Path, jobs: list[VideoJob], results: list[dict[str, Any]],
                   errors: list[str], *, want: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> list[str]:
     """Refuse a build with no clip, or no training clip where ``want`` (the configured split
     shares) asks for some; warn about an empty val or test split that was asked for."""
-    kept = {s: sum(len(r["rows"]) for j, r in zip(jobs, results, strict=True) if j.split == s)  # type: ignore[arg-type]
+    kept = {s: sum(len(r["rows"]) for j, r in zip(jobs, results, strict=True) if j.split == s)
             for s in SPLITS}
     if sum(kept.values()) == 0 or (kept["train"] == 0 and want[0] > 0):
-        drops = collections.Counter()
+        drops: collections.Counter[str] = collections.Counter()
         for r in results:
-            drops.update(r["drops"])  # type: ignore[arg-type]
+            drops.update(r["drops"])
         why = ", ".join(f"{k} {v}" for k, v in drops.items() if v) or "no windows"
         first = f"; first error: {errors[0]}" if errors else ""
         what = "no clip" if sum(kept.values()) == 0 else "no training clip (the train split is empty)"
@@ -442,7 +443,7 @@ def _build(cfg: DatasetConfig, out: str | Path, *, base_dir: str | Path, cfg_tex
 
 
 def _run_local(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path, strict: bool,
-               progress: Progress | None, report: Callable[[dict[str, object]], None]) -> list[dict[str, object]]:
+               progress: Progress | None, report: Callable[[dict[str, Any]], None]) -> list[dict[str, Any]]:
     results = []
     for job in jobs:
         name = Path(job.path).name
@@ -459,23 +460,23 @@ def _run_local(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, wor
     return results
 
 
-def _submit(client: object, jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path,
+def _submit(client: Any, jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path,
             strict: bool) -> list[object]:
     """One Dask task per video. The config and the station series go to every worker once
     (scattered): as plain arguments each task would carry its own copy, which the worker
     keeps while the task's future lives — the size of the series per video (5 years of
     hourly data: ~2.5 MB; 9 GB per worker after 7,000 videos)."""
-    shared = client.scatter({"cfg": cfg, "series": series}, broadcast=True, hash=False)  # type: ignore[attr-defined]
-    return client.map(process_video, jobs, cfg=shared["cfg"], series=shared["series"],  # type: ignore[attr-defined]
+    shared = client.scatter({"cfg": cfg, "series": series}, broadcast=True, hash=False)
+    return client.map(process_video, jobs, cfg=shared["cfg"], series=shared["series"],
                       work=str(work), strict=strict, pure=False)
 
 
 def _run_dask(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path, client: object,
-              strict: bool, report: Callable[[dict[str, object]], None]) -> list[dict[str, object]]:
+              strict: bool, report: Callable[[dict[str, Any]], None]) -> list[dict[str, Any]]:
     from dask.distributed import as_completed
 
     futures = _submit(client, jobs, cfg, series, work, strict)
-    by_key: dict[str, dict[str, object]] = {}
+    by_key: dict[str, dict[str, Any]] = {}
     for fut in as_completed(futures):
         r = fut.result()
         by_key[str(r["key"])] = r
@@ -484,14 +485,14 @@ def _run_dask(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work
 
 
 def _run_jobs(jobs: list[VideoJob], cfg: DatasetConfig, series: WindSeries, work: Path, *, client: object | None,
-              strict: bool, progress: Progress | None) -> list[dict[str, object]]:
+              strict: bool, progress: Progress | None) -> list[dict[str, Any]]:
     totals = {"kept": 0, "dropped": 0}
     finished = [0]
 
-    def report(r: dict[str, object]) -> None:
+    def report(r: dict[str, Any]) -> None:
         finished[0] += 1
-        totals["kept"] += len(r["rows"])  # type: ignore[arg-type]
-        totals["dropped"] += sum(r["drops"].values())  # type: ignore[union-attr]
+        totals["kept"] += len(r["rows"])
+        totals["dropped"] += sum(r["drops"].values())
         if progress:
             progress(ProgressUpdate("overall", finished[0], len(jobs), dict(totals)))
 
@@ -509,22 +510,22 @@ class _BuildInputs:
     cfg_text: str | None
     digest: str
     jobs: list[VideoJob]
-    results: list[dict[str, object]]
+    results: list[dict[str, Any]]
     errors: list[str]
     series: WindSeries
     stations: list[Path]
     warnings: tuple[str, ...] = ()
 
 
-def _place_clips(out: Path, job: VideoJob, rows: list[dict[str, object]], seen: collections.Counter[str],
-                 bins: tuple[float, ...]) -> list[dict[str, object]]:
+def _place_clips(out: Path, job: VideoJob, rows: list[dict[str, Any]], seen: collections.Counter[str],
+                 bins: tuple[float, ...]) -> list[dict[str, Any]]:
     """Move one video's clips to their split folder under their final names; their metadata rows.
 
     Names are ``clip_YYYYMMDD_HHMMSS``, then ``_1``, ``_2`` … for later clips in the same second.
     """
     meta = []
-    for row in sorted(rows, key=lambda x: x["index"]):  # type: ignore[arg-type, return-value]
-        base = "clip_" + pd.Timestamp(row["t_start_ns"], tz="UTC").strftime("%Y%m%d_%H%M%S")  # type: ignore[arg-type]
+    for row in sorted(rows, key=lambda x: x["index"]):
+        base = "clip_" + pd.Timestamp(row["t_start_ns"], tz="UTC").strftime("%Y%m%d_%H%M%S")
         name = base if seen[base] == 0 else f"{base}_{seen[base]}"
         seen[base] += 1
         src = out / ".work" / job.key / f"{row['index']:06d}.npy"
@@ -534,25 +535,25 @@ def _place_clips(out: Path, job: VideoJob, rows: list[dict[str, object]], seen: 
         elif not dst.is_file():
             raise DatasetError(f"{src}: clip file missing; delete {out} and build again")
         meta.append({
-            "filename": f"{name}.npy", "split": job.split, "t_mid_utc": iso_utc(row["t_mid_ns"]),  # type: ignore[arg-type]
+            "filename": f"{name}.npy", "split": job.split, "t_mid_utc": iso_utc(row["t_mid_ns"]),
             "wind_kmh": row["wind_kmh"], "class_id": int(class_ids(np.array([row["wind_kmh"]]), bins)[0]),
             "video": Path(job.path).name, "start_pts_s": row["start_pts_s"], "start_frame": row["start_frame"],
             "blur_var": row["blur_var"], "occlusion_frac": row["occlusion_frac"], "day": job.day,
-            "t_start_utc": iso_utc(row["t_start_ns"]),  # type: ignore[arg-type]
+            "t_start_utc": iso_utc(row["t_start_ns"]),
             **{k: row[k] for k in CROWN_COLUMNS if k in row}})
     return meta
 
 
-def _drop_rows(job: VideoJob, dropped: list[dict[str, object]]) -> list[dict[str, object]]:
-    return [{"video": Path(job.path).name, "t_start_utc": iso_utc(row["t_start_ns"]),  # type: ignore[arg-type]
-             "t_mid_utc": iso_utc(row["t_mid_ns"]), "start_pts_s": row["start_pts_s"],  # type: ignore[arg-type]
+def _drop_rows(job: VideoJob, dropped: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [{"video": Path(job.path).name, "t_start_utc": iso_utc(row["t_start_ns"]),
+             "t_mid_utc": iso_utc(row["t_mid_ns"]), "start_pts_s": row["start_pts_s"],
              "start_frame": row["start_frame"], "reason": row["reason"], "wind_kmh": row["wind_kmh"],
              "blur_var": row["blur_var"], "occlusion_frac": row["occlusion_frac"],
              **{k: row[k] for k in CROWN_COLUMNS if k in row}}
-            for row in sorted(dropped, key=lambda x: x["index"])]  # type: ignore[arg-type, return-value]
+            for row in sorted(dropped, key=lambda x: x["index"])]
 
 
-def _train_stats(hist: np.ndarray, n_clips: int) -> dict[str, object]:
+def _train_stats(hist: np.ndarray, n_clips: int) -> dict[str, Any]:
     """Mean and std of the training split in [0, 1] units, exact (from an integer histogram)."""
     values = np.arange(256, dtype=np.float64) / 255.0
     npix = int(hist.sum())
@@ -597,8 +598,8 @@ def _build_log(inp: _BuildInputs, meta: pd.DataFrame, drops: dict[str, int], win
     for job, r in zip(inp.jobs, inp.results, strict=True):
         split = job.split or "no split (no window)"
         log.append(f"  {Path(job.path).name}: start {iso_utc(job.start_utc_ns)}, day {job.day} -> {split}, "
-                   f"{float(r['duration_s']):.2f} s, {r['frames']} frames, {r['windows']} windows, "  # type: ignore[arg-type]
-                   f"{len(r['rows'])} kept, dropped {r['drops']}" + (f", ERROR: {r['error']}" if r["error"] else ""))  # type: ignore[arg-type]
+                   f"{float(r['duration_s']):.2f} s, {r['frames']} frames, {r['windows']} windows, "
+                   f"{len(r['rows'])} kept, dropped {r['drops']}" + (f", ERROR: {r['error']}" if r["error"] else ""))
     accept = len(meta) / windows if windows else 0.0
     log += ["", f"windows: {windows}, kept: {len(meta)}, acceptance: {100 * accept:.1f} %",
             "dropped: " + ", ".join(f"{k} {v}" for k, v in drops.items()),
@@ -633,16 +634,16 @@ def _finalize(out: Path, inp: _BuildInputs, t_wall: float) -> BuildSummary:
     for job, r in sorted(zip(inp.jobs, inp.results, strict=True), key=lambda jr: (jr[0].path, jr[0].key)):
         if not job.split:
             continue  # gave no window
-        meta_rows += _place_clips(out, job, r["rows"], seen, inp.cfg.bins_kmh)  # type: ignore[arg-type]
-        drop_rows += _drop_rows(job, r["dropped"])  # type: ignore[arg-type]
+        meta_rows += _place_clips(out, job, r["rows"], seen, inp.cfg.bins_kmh)
+        drop_rows += _drop_rows(job, r["dropped"])
         if job.split == "train":
             hist += np.asarray(r["hist"], np.int64)
     extra = CROWN_COLUMNS if inp.cfg.per_crown else []
     meta = pd.DataFrame(meta_rows, columns=METADATA_COLUMNS + extra)
     dropped = pd.DataFrame(drop_rows, columns=DROPPED_COLUMNS + extra)
-    drops = {k: int(sum(r["drops"][k] for r in inp.results)) for k in DROP_REASONS}  # type: ignore[index]
-    windows = int(sum(int(r["windows"]) for r in inp.results))  # type: ignore[call-overload]
-    frames = int(sum(int(r["frames"]) for r in inp.results))  # type: ignore[call-overload]
+    drops = {k: int(sum(r["drops"][k] for r in inp.results)) for k in DROP_REASONS}
+    windows = int(sum(int(r["windows"]) for r in inp.results))
+    frames = int(sum(int(r["frames"]) for r in inp.results))
     wall = time.perf_counter() - t_wall
     cfg_text = inp.cfg_text if inp.cfg_text is not None else yaml.safe_dump(inp.cfg.model_dump(mode="json"),
                                                                               sort_keys=False)

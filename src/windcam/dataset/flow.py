@@ -14,13 +14,14 @@ import json
 import logging
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from windcam._io import atomic_path, write_json_atomic
 from windcam.errors import DatasetError
 from windcam.features.flow import FlowParams, flow_magnitude
+from windcam.io import atomic_path, write_json_atomic
 from windcam.progress import Progress, ProgressUpdate
 
 logger = logging.getLogger(__name__)
@@ -35,7 +36,7 @@ def flow_path(root: str | Path, split: str, filename: str) -> Path:
     return Path(root) / FLOW_DIR / split / filename
 
 
-def read_flow_info(root: str | Path) -> dict[str, object] | None:
+def read_flow_info(root: str | Path) -> dict[str, Any] | None:
     """``flow/flow.json`` of a dataset (params and training mean/std), or None if absent."""
     path = Path(root) / FLOW_DIR / "flow.json"
     return json.loads(path.read_text()) if path.is_file() else None

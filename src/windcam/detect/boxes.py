@@ -11,10 +11,31 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-__all__ = ["Letterbox", "batches_by_size", "iou_matrix", "letterbox", "nms", "rect_shape"]
+__all__ = ["Letterbox", "batches_by_size", "int_xyxy", "iou_matrix", "letterbox", "nms", "rect_shape"]
 
 #: Grey used by Ultralytics to pad letterboxed inputs (so both backends see the same pixels).
 PAD_VALUE = 114
+
+
+def int_xyxy(values: object) -> tuple[int, int, int, int]:
+    """A box ``x1, y1, x2, y2`` as four whole pixel numbers, each cut by :func:`int`.
+
+    Parameters
+    ----------
+    values : sequence of 4 numbers, or ndarray, shape (4,)
+        The box in pixels.
+
+    Returns
+    -------
+    tuple of 4 int
+
+    Raises
+    ------
+    ValueError
+        Where ``values`` does not hold exactly four numbers.
+    """
+    x1, y1, x2, y2 = (int(v) for v in np.asarray(values, dtype=np.float64).reshape(-1))
+    return x1, y1, x2, y2
 
 
 def iou_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -96,8 +117,8 @@ def nms(xyxy: np.ndarray, scores: np.ndarray, *, iou_threshold: float, score_thr
         return np.zeros(0, np.int64)
     xywh = np.concatenate([xyxy[:, :2], xyxy[:, 2:] - xyxy[:, :2]], axis=1)
     keep = cv2.dnn.NMSBoxes(xywh.tolist(), scores.tolist(), score_threshold, iou_threshold, top_k=max_det)
-    keep = np.asarray(keep, np.int64).reshape(-1)
-    return keep[np.argsort(-scores[keep], kind="stable")][:max_det]
+    order = np.asarray(keep, np.int64).reshape(-1)
+    return order[np.argsort(-scores[order], kind="stable")][:max_det]
 
 
 def batches_by_size(frames: list[np.ndarray], size: int) -> list[list[np.ndarray]]:

@@ -21,10 +21,10 @@ from pathlib import Path
 
 import yaml
 
-from windcam._io import write_text_atomic
 from windcam.clips.splits import split_days
 from windcam.detect.dataset import IMAGE_SUFFIXES
 from windcam.errors import DetectorError
+from windcam.io import write_text_atomic
 
 __all__ = ["import_cvat", "source_key"]
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import cv2
+import numpy as np
 
 from windcam.detect import Backend, DetectConfig, open_detector
 from windcam.detect.dataset import read_split
@@ -28,10 +29,12 @@ def evaluate_detector(weights: str | Path, data_yaml: str | Path, *, split: str 
     preds, truths = [], []
     for i in range(0, len(items), cfg.batch):
         chunk = items[i:i + cfg.batch]
-        images = [cv2.imread(str(it.image)) for it in chunk]
-        for it, img in zip(chunk, images, strict=True):
+        images: list[np.ndarray] = []
+        for it in chunk:
+            img = cv2.imread(str(it.image))
             if img is None:
                 raise DetectorError(f"image {it.image} cannot be decoded")
+            images.append(img)
             truths.append(it.boxes(img.shape[1], img.shape[0]))
         preds.extend(detector.detect(images))
         if progress:

@@ -87,7 +87,7 @@ class OnnxDetector:
         self.input_name = inp.name
         dims = inp.shape[2:]
         #: a model exported without dynamic axes only takes its fixed square input
-        self.fixed_hw = tuple(dims) if all(isinstance(d, int) for d in dims) else None
+        self.fixed_hw = (int(dims[0]), int(dims[1])) if all(isinstance(d, int) for d in dims) else None
         self.dynamic_batch = not isinstance(inp.shape[0], int)
         #: the input size: as configured, else the size the model was exported at (its training size)
         self.imgsz = int(self.cfg.imgsz or _exported_imgsz(self.session) or 640)
@@ -95,7 +95,7 @@ class OnnxDetector:
     def input_shape(self, height: int, width: int) -> tuple[int, int]:
         """Network input (h, w) for a frame of ``height`` × ``width``."""
         if self.fixed_hw is not None:
-            return self.fixed_hw  # type: ignore[return-value]
+            return self.fixed_hw
         return rect_shape(height, width, self.imgsz, rect=self.cfg.rect)
 
     def detect(self, frames: list[np.ndarray]) -> list[Detections]:

@@ -152,7 +152,7 @@ def crowns(mask: np.ndarray, cfg: VegetationConfig, horizon: np.ndarray | None =
     out its trunk: rows below the widest one and narrower than a quarter of it.
     """
     h, w = mask.shape
-    m = mask.astype(np.uint8)
+    m: np.ndarray = mask.astype(np.uint8)
     k_open = _odd(w * cfg.open_frac)
     k_close = _odd(w * cfg.close_frac)
     m = cv2.morphologyEx(m, cv2.MORPH_OPEN, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k_open, k_open)))

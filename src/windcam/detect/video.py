@@ -12,10 +12,10 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from windcam._io import write_json_atomic, write_text_atomic
 from windcam.detect.detections import Detections
 from windcam.detect.draw import draw_detections
 from windcam.errors import VideoError
+from windcam.io import write_json_atomic, write_text_atomic
 from windcam.progress import Progress, ProgressUpdate
 from windcam.video.reader import iter_frames, probe
 
@@ -71,7 +71,7 @@ def sample_frames(videos: list[Path], out: Path, *, starts_utc: list[pd.Timestam
             if t + half_frame < queue[0]:  # the frame nearest each wanted time
                 continue
             queue.pop(0)
-            img = frame.to_ndarray(format="bgr24")
+            img: np.ndarray = frame.to_ndarray(format="bgr24")
             if size is not None and (img.shape[1], img.shape[0]) != size:
                 img = cv2.resize(img, size, interpolation=cv2.INTER_CUBIC)
             when = start + pd.Timedelta(seconds=float(t))
@@ -115,7 +115,7 @@ def detect_video(detector, video: Path, out: Path, *, every: int = 1, annotate: 
                  batch: int = 8, progress: Progress | None = None) -> DetectionRun:
     """Run ``detector`` on every ``every``-th frame of ``video``; write ``detections.txt``
     (MOT format, frame numbers counting decoded frames from 1) and ``annotated.mp4``."""
-    from windcam._io import check_out_folder
+    from windcam.io import check_out_folder
     from windcam.video.writer import VideoWriter
 
     check_out_folder(out)

@@ -162,8 +162,9 @@ def crown_map(dets: Sequence[Detections], *, frame_wh: tuple[int, int], cfg: Cro
         kept_conf.append(crown_confidence(per_frame, evidence_share=cfg.evidence_share))
         kept_share.append(share)
     xyxy = np.array(kept_boxes, np.float64).reshape(-1, 4)
-    keep = nms(xyxy, np.array(kept_conf), iou_threshold=nms_iou, score_threshold=0.0) if len(xyxy) else []
-    keep = sorted(keep, key=lambda i: (xyxy[i, 0] + xyxy[i, 2], xyxy[i, 1]))
+    found = (nms(xyxy, np.array(kept_conf), iou_threshold=nms_iou, score_threshold=0.0) if len(xyxy)
+             else np.zeros(0, np.int64))
+    keep = sorted(found.tolist(), key=lambda i: (xyxy[i, 0] + xyxy[i, 2], xyxy[i, 1]))
     crowns = tuple(Crown(k + 1, tuple(float(v) for v in xyxy[i]), kept_conf[i], kept_share[i])  # type: ignore[arg-type]
                    for k, i in enumerate(keep))
     held = _held_share(dets, xyxy[keep] if len(keep) else np.zeros((0, 4)), conf_threshold, cfg.match_iou)

@@ -211,8 +211,8 @@ def sort_detections(detector: Any, seg: Segment, known: list[Detections | None] 
     missing = [k for k, d in enumerate(known) if d is None]
     found = dict(zip(missing, detector.detect([seg.bgr[k] for k in missing]) if missing else [], strict=True))
     thr = cfg.detect.conf_threshold
-    return [d[d.confidence >= thr] for d in (known[k] if known[k] is not None else found[k]
-                                             for k in range(len(seg.bgr)))]
+    frames = [known_k if known_k is not None else found[k] for k, known_k in enumerate(known)]
+    return [d[d.confidence >= thr] for d in frames]
 
 
 class LiveCrowns:

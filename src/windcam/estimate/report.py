@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from windcam._io import pyplot, save_figure_atomic
 from windcam.evaluate.report import CSS, embed_png, interval_table
+from windcam.io import pyplot, save_figure_atomic
 
 __all__ = ["draw_crown_map", "plot_series", "render_estimate_report"]
 
@@ -21,7 +21,7 @@ def draw_crown_map(frame_bgr: np.ndarray, crowns: list[dict], path: Path, *, c_m
     """The crowns read (``crowns.json`` entries: ``crown_id``, ``xyxy``, ``confidence``) drawn
     on a frame (BGR uint8): green, grey below ``c_min``; saved as a PNG scaled into
     ``width_px`` (min, max)."""
-    from windcam._io import write_bytes_atomic
+    from windcam.io import write_bytes_atomic
 
     return write_bytes_atomic(path, draw_crown_image(frame_bgr, crowns, c_min=c_min, width_px=width_px))
 

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from windcam.clips.spec import ClipSpec
+from windcam.detect.boxes import int_xyxy
 from windcam.detect.detections import Detections
 from windcam.errors import CheckpointError
 from windcam.estimate.config import EstimateConfig
@@ -275,7 +276,7 @@ def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: 
     conf = np.array([t.mean_confidence for t in tracks])
     occluded = np.asarray(shares) > max_occlusion
     used = fused_trees(conf, occluded, c_min=cfg.c_min)
-    trees = [TreeEstimate(t.track_id, tuple(int(v) for v in np.median(windows[t.track_id], axis=0)),
+    trees = [TreeEstimate(t.track_id, int_xyxy(np.median(windows[t.track_id], axis=0)),
                           round(float(c), 4), round(float(v), 3), bool(u), cam, len(t.frames), bool(o),
                           round(float(s), 4), bool(k))
              for t, c, v, u, cam, o, s, k in zip(tracks, conf, winds, used, cams, occluded, shares, clipped,

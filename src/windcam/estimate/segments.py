@@ -100,7 +100,8 @@ def track_segment(dets: list[Detections], cfg: SortConfig | None = None) -> list
     seen: dict[int, tuple[list[int], list[np.ndarray], list[float]]] = {}
     for k, d in enumerate(dets):
         out = tracker.update(d)
-        for box, conf, tid in zip(out.xyxy, out.confidence, out.track_id, strict=True):
+        ids = out.track_id if out.track_id is not None else np.zeros(0, np.int64)
+        for box, conf, tid in zip(out.xyxy, out.confidence, ids, strict=True):
             frames, boxes, confs = seen.setdefault(int(tid), ([], [], []))
             frames.append(k)
             boxes.append(box)

@@ -12,16 +12,17 @@ import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from windcam._io import json_safe, owned_folder, write_json_atomic, write_text_atomic
 from windcam.errors import VideoError
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.pipeline import Crowns, iter_estimates, open_crowns, open_estimate_detector, uses_crown_map
 from windcam.estimate.preview import PreviewWriter
 from windcam.estimate.run import MotionModel, SegmentEstimate, StageTimer, open_motion_model
+from windcam.io import json_safe, owned_folder, write_json_atomic, write_text_atomic
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc_array
 from windcam.video.names import start_or_none
@@ -87,12 +88,12 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     camera's from per-segment SORT. ``calibration`` (a ``windcam calibrate`` file fitted to
     ``model``) maps each tree's reading to the site's station before fusion.
 
-    ``out`` is owned by this run (:func:`windcam._io.owned_folder`): a second run into it
+    ``out`` is owned by this run (:func:`windcam.io.owned_folder`): a second run into it
     at the same time is refused, and so is a folder holding an earlier run's outputs
     (:data:`ESTIMATE_OUTPUTS`) unless ``overwrite``; the outputs appear together at the end,
     and a failed run leaves none.
     """
-    from windcam._io import check_out_folder
+    from windcam.io import check_out_folder
 
     cfg = cfg or EstimateConfig()
     video, out = Path(video), check_out_folder(out)
@@ -273,14 +274,14 @@ def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: 
 
 def estimate_videos(videos: list[str | Path], out: str | Path, *, workers: int | None = None,
                     scheduler: str | None = None, progress: Progress | None = None,
-                    **kwargs: object) -> list[EstimateResult]:
+                    **kwargs: Any) -> list[EstimateResult]:
     """:func:`estimate_video` on each video: one video writes into ``out``, several into
     ``out/<video stem>``; with ``workers`` (a local Dask cluster) or ``scheduler`` (an
     address) one task per video. ``progress`` gets each finished video (and, in this
     process, each segment)."""
     from windcam._dask import dask_client
-    from windcam._io import check_out_folder
     from windcam.errors import WindcamError
+    from windcam.io import check_out_folder
 
     out = check_out_folder(out)
     paths = [Path(v) for v in videos]

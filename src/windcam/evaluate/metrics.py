@@ -17,6 +17,7 @@ import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -209,7 +210,7 @@ def _reg_metrics() -> dict[str, Callable[[np.ndarray], float]]:
 
 
 def regression_report(y_true: np.ndarray, y_pred: np.ndarray, groups: np.ndarray, *, train_mean_kmh: float,
-                      bins_kmh: tuple[float, ...], n_boot: int = 2000, seed: int = 0) -> dict[str, object]:
+                      bins_kmh: tuple[float, ...], n_boot: int = 2000, seed: int = 0) -> dict[str, Any]:
     """MAE, RMSE, R², MAPE (true 0 ignored), Pearson r, bin accuracy, MAE per regime and
     the training-mean baseline, each with an interval; paired MAE difference and ratio."""
     y, p = np.asarray(y_true, float), np.asarray(y_pred, float)

@@ -11,7 +11,7 @@ __all__ = ["plot_confusion", "plot_scatter"]
 
 def plot_confusion(counts: np.ndarray, normalised: np.ndarray, names: list[str], path: str | Path) -> Path:
     """Two panels: row-normalised (recall per true class) and counts."""
-    from windcam._io import pyplot, save_figure_atomic
+    from windcam.io import pyplot, save_figure_atomic
 
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
@@ -34,7 +34,7 @@ def plot_confusion(counts: np.ndarray, normalised: np.ndarray, names: list[str],
 
 def plot_scatter(y_true: np.ndarray, y_pred: np.ndarray, path: str | Path, *, title: str = "") -> Path:
     """Predicted vs true wind with the diagonal, km/h."""
-    from windcam._io import pyplot, save_figure_atomic
+    from windcam.io import pyplot, save_figure_atomic
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(4.8, 4.6), constrained_layout=True)

@@ -9,9 +9,9 @@ from typing import Any
 import numpy as np
 from scipy.special import softmax
 
-from windcam._io import write_json_atomic, write_text_atomic
 from windcam.clips import bin_names, class_ids
 from windcam.evaluate.metrics import block_groups, classification_report, regression_report
+from windcam.io import write_json_atomic, write_text_atomic
 from windcam.models.backend import open_backend, wind_kmh
 from windcam.models.checkpoint import check_compatible
 from windcam.models.inputs import Norm

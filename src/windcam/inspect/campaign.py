@@ -15,6 +15,7 @@ import pandas as pd
 from scipy import stats
 
 from windcam.clips import ClipSpec
+from windcam.detect.boxes import int_xyxy
 from windcam.errors import VideoError
 from windcam.inspect.motion import MotionParams, inspect_motion, read_footage
 from windcam.progress import Progress, ProgressUpdate
@@ -47,12 +48,12 @@ def _session(sim: Path, session: dict, clip: ClipSpec, params: MotionParams) -> 
     video = sim / "videos" / session["video"]
     truth = read_truth(sim / "truth" / (Path(session["video"]).stem + ".csv.gz"))
     tree = truth[truth["tree_id"] == truth["tree_id"].min()]
-    box = tuple(int(round(v)) for v in tree[["x1", "y1", "x2", "y2"]].median())
+    box = int_xyxy(np.round(tree[["x1", "y1", "x2", "y2"]].median().to_numpy()))
     n = int(session["n_frames"])
     per_frame = truth.groupby("frame")
     cam = per_frame[["cam_dx_px", "cam_dy_px"]].first().reindex(np.arange(n)).ffill().fillna(0.0).to_numpy()
     footage = read_footage(video, params)
-    report = inspect_motion(footage, [box], camera_px=cam, params=params, video=video.name)  # type: ignore[arg-type]
+    report = inspect_motion(footage, [box], camera_px=cam, params=params, video=video.name)
     crown = report.crowns[0]
     wind = per_frame["wind_kmh"].mean().reindex(np.arange(n)).to_numpy()
     ranges = clip.frame_ranges(footage.grey.shape[0], footage.fps)

@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -40,6 +41,7 @@ from pydantic import Field
 from scipy import signal
 
 from windcam.config import StageConfig
+from windcam.detect.boxes import int_xyxy
 from windcam.errors import VideoError
 from windcam.features.flow import FlowParams, pair_flow
 
@@ -85,7 +87,10 @@ def read_footage(path: str | Path, params: MotionParams | None = None) -> Footag
     info = probe(path)
     scale = p.width_px / info.width
     size = (p.width_px, max(int(round(info.height * scale)), 2))
-    grey, rgb, native, times = [], [], [], []
+    grey: list[np.ndarray] = []
+    rgb: list[np.ndarray] = []
+    native: list[np.ndarray] = []
+    times: list[float] = []
     for t, frame in iter_frames(path):
         y = luma(frame)
         grey.append(cv2.resize(y, size, interpolation=cv2.INTER_AREA))
@@ -199,7 +204,13 @@ class _CrownAccumulator:
         grid = np.zeros_like(mask)
         grid[::grid_px, ::grid_px] = True
         self.grid = self.mask & grid
-        self.mag, self.moving, self.coh, self.lu, self.ru, self.mu, self.samples = [], [], [], [], [], [], []
+        self.mag: list[float] = []
+        self.moving: list[float] = []
+        self.coh: list[float] = []
+        self.lu: list[float] = []
+        self.ru: list[float] = []
+        self.mu: list[float] = []
+        self.samples: list[Any] = []
 
     def add(self, r: np.ndarray, moving_px: float) -> None:
         v = r[self.mask]
@@ -318,7 +329,7 @@ def inspect_motion(footage: Footage, crowns: list[Box], *, static: Box | None = 
         lu, ru = np.array(acc.lu), np.array(acc.ru)
         lr = float(np.corrcoef(lu, ru)[0, 1]) if np.isfinite(lu).all() and lu.std() > 0 and ru.std() > 0 else math.nan
         sat, val, val_std = _colour(acc, hsv)
-        stats.append(CrownStats(tuple(acc.box), int(acc.mask.sum()), float(np.mean(acc.mag)) * fps,
+        stats.append(CrownStats(int_xyxy(acc.box), int(acc.mask.sum()), float(np.mean(acc.mag)) * fps,
                                 float(np.mean(acc.moving)), float(np.mean(acc.coh)), lr, share, peak_med, peak_hz,
                                 slope, sat, val, val_std, np.asarray(acc.mag) * fps))
     crown_flow = float(np.mean([np.mean(a.mag) for a in accs]))

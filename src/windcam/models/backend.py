@@ -98,7 +98,7 @@ def export_onnx(checkpoint: str | Path, out: str | Path | None = None, *, opset:
     size = int(ck.header["clip"]["out_size"])
     dummy = torch.zeros(1, int(ck.header["in_channels"]), size, size)
     out = Path(out) if out is not None else Path(checkpoint).with_suffix(".onnx")
-    from windcam._io import atomic_path
+    from windcam.io import atomic_path
 
     with atomic_path(out) as tmp, warnings.catch_warnings():
         warnings.simplefilter("ignore")

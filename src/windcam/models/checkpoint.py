@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from windcam import __version__
-from windcam._io import atomic_path
 from windcam.errors import CheckpointError
+from windcam.io import atomic_path
 
 __all__ = ["FORMAT", "Checkpoint", "check_compatible", "header_digest", "load_checkpoint", "package_versions",
            "save_checkpoint"]

@@ -19,11 +19,11 @@ import numpy as np
 import pandas as pd
 from scipy.special import softmax
 
-from windcam._io import write_json_atomic, write_text_atomic
 from windcam.clips import ClipSpec, class_ids
 from windcam.clips.stream import iter_clips
 from windcam.errors import VideoError
 from windcam.features.transform import crop_box
+from windcam.io import write_json_atomic, write_text_atomic
 from windcam.models.backend import open_backend
 from windcam.models.inputs import Norm, input_tensor
 from windcam.progress import Progress, ProgressUpdate
@@ -80,7 +80,9 @@ def predict_video(checkpoint: str | Path, video: str | Path, out: str | Path, *,
     norm = Norm.from_dict(h["norm"])
     box = _box(h, video, crop)
     start = start_or_none(video, start_utc)
-    rows, inputs, raw = [], [], []
+    rows: list[float] = []
+    inputs: list[np.ndarray] = []
+    raw: list[np.ndarray] = []
     duration = probe(video).duration_s
     total = spec.count(duration) if math.isfinite(duration) else None
 
@@ -93,7 +95,7 @@ def predict_video(checkpoint: str | Path, video: str | Path, out: str | Path, *,
     for clip in iter_clips(video, spec, box):
         if first_pts is None:
             first_pts = clip.start_s - clip.index * spec.stride_s
-        inputs.append(input_tensor(np.stack(clip.images), norm))
+        inputs.append(input_tensor(clip.stack(), norm))
         rows.append(clip.start_s - first_pts + spec.t_mid_offset_s)
         if len(inputs) >= batch:
             flush()
@@ -134,11 +136,11 @@ def _with_station(table: pd.DataFrame, h: dict[str, Any], station: list[str], st
 
 
 def _plot(table: pd.DataFrame, path: Path, *, title: str) -> None:
-    from windcam._io import pyplot
+    from windcam.io import pyplot
 
     plt = pyplot()
 
-    from windcam._io import save_figure_atomic
+    from windcam.io import save_figure_atomic
 
     fig, ax = plt.subplots(figsize=(9, 3.4), constrained_layout=True)
     ax.plot(table["t_mid_s"], table["wind_kmh"], ".-", ms=3, lw=0.8, label="predicted")

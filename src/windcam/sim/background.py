@@ -44,7 +44,7 @@ def _blur_wrap(z: np.ndarray, sx: float, sy: float) -> np.ndarray:
 
 def _noise(rng: np.random.Generator, shape: tuple[int, int], scale: float | tuple[float, float]) -> np.ndarray:
     """Smooth noise in [0, 1] that tiles horizontally (blurred with wrap-around)."""
-    sx, sy = (scale, scale) if np.isscalar(scale) else scale  # type: ignore[misc]
+    sx, sy = (scale, scale) if isinstance(scale, (int, float)) else scale
     z = _blur_wrap(rng.standard_normal(shape).astype(np.float32), sx, sy)
     z -= z.min()
     return z / max(float(z.max()), 1e-6)

@@ -8,7 +8,7 @@ scene is the same whatever else the run renders.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy import signal
@@ -45,13 +45,13 @@ class SessionSpec:
     trees: list[dict[str, object]]
     occluders: list[dict[str, float]]
     defocus: list[dict[str, float]]
-    look: dict[str, object] = field(default_factory=dict)
+    look: dict[str, Any] = field(default_factory=dict)
 
 
 def _episodes(rng: np.random.Generator, rate_per_min: float, minutes: float, n_frames: int,
               fps: float, dur_s: tuple[float, float]) -> list[tuple[int, int]]:
     count = int(rng.poisson(rate_per_min * minutes))
-    out = []
+    out: list[tuple[int, int]] = []
     for _ in range(count):
         length = int(rng.uniform(*dur_s) * fps)
         start = int(rng.integers(0, max(n_frames - length, 1)))
@@ -120,7 +120,7 @@ def _tripod(cfg: SimConfig, look: SessionLook, rng: np.random.Generator,
     tall (capped so that the whole tree fits), at the distance that makes it so."""
     p = SCENE
     focal = p.tripod_focal_frac * cfg.width
-    pool = [SPECIES[s] for s in cfg.resolved("species")]  # type: ignore[union-attr]
+    pool = [SPECIES[s] for s in cfg.resolved("species")]
     if look.crown_frac is None:
         ground_y = p.tripod_ground_y_frac * cfg.height
         crown_px = p.tripod_crown_frac * cfg.height * rng.uniform(*p.tripod_crown_scale)
@@ -139,7 +139,7 @@ def _tripod(cfg: SimConfig, look: SessionLook, rng: np.random.Generator,
 def _vehicle_path(cfg: SimConfig, rng: np.random.Generator, t_rel: np.ndarray, fps: float) -> CameraPath:
     """Phase 2: a camera looking sideways from a vehicle (straight, or turning for vehicle-turns)."""
     p = SCENE
-    speed = float(cfg.resolved("vehicle_speed_mps"))  # type: ignore[arg-type]
+    speed = float(cfg.resolved("vehicle_speed_mps"))
     if cfg.preset == "vehicle-turns":
         v = speed * (1 + p.turn_speed_swing * np.sin(2 * np.pi * t_rel / rng.uniform(*p.turn_speed_period_s)
                                                      + rng.uniform(0, 6)))
@@ -156,7 +156,7 @@ def _vehicle_path(cfg: SimConfig, rng: np.random.Generator, t_rel: np.ndarray, f
 def _roadside(cfg: SimConfig, rng: np.random.Generator, cam: CameraPath) -> list[tuple[float, float, float]]:
     """Trees along the road: (x m, depth m, crown px), spaced so ``n_trees`` are in view."""
     p = SCENE
-    n_view = int(cfg.resolved("n_trees"))  # type: ignore[arg-type]
+    n_view = int(cfg.resolved("n_trees"))
     lo, hi = p.vehicle_depth_m
     view_m = cfg.width * (lo + hi) / 2 / cam.focal_px
     spacing = view_m / n_view
@@ -177,7 +177,7 @@ def scene_trees(cfg: SimConfig, plan: DayPlan, syn: Synoptic, layout: list[tuple
     """Each tree's species, sprite (drawn, or the given one), local wind (shared + own
     turbulence) and motion; ``layout`` holds (x m, depth m, crown px) per tree."""
     seed = cfg.seed
-    species_pool = list(cfg.resolved("species"))  # type: ignore[arg-type]
+    species_pool = list(cfg.resolved("species"))
     u_syn = syn.at(t_abs)
     mean_u = float(np.mean(u_syn))
     turb = correlated_turbulence(rng_for(seed, 11, plan.index), len(layout), t_abs.size, 1 / fps, mean_kmh=mean_u,
@@ -277,7 +277,7 @@ def camera_offsets(look: SessionLook, rng: np.random.Generator, n: int, fps: flo
 def session_look(cfg: SimConfig, plan: DayPlan) -> SessionLook:
     """The look drawn for ``plan``'s session (explicit settings win)."""
     return draw_look(rng_for(cfg.seed, 17, plan.index), cfg.randomize, fps=cfg.fps,
-                     default_fps=float(cfg.resolved("fps")), crf=cfg.crf,  # type: ignore[arg-type]
+                     default_fps=float(cfg.resolved("fps")), crf=cfg.crf,
                      x264_preset=cfg.x264_preset, noise_sigma=cfg.noise_sigma, height=cfg.height,
                      campaign_rng=rng_for(cfg.seed, 17))
 
@@ -340,7 +340,8 @@ def finish_scene(cfg: SimConfig, plan: DayPlan, look: SessionLook, cam: CameraPa
     noise, pick = _noise_bank(cfg, look.noise_sigma, rng_for(seed, 15, plan.index), n)
     mean_u = _mean_wind(trees)
     cam_px = camera_offsets(look, rng_for(seed, 18, plan.index), n, fps, width=cfg.width, mean_kmh=mean_u, pans=pans)
-    return Scene(cfg.width, cfg.height, fps, n, cam, trees, None, gain, occluders, defocus,  # type: ignore[arg-type]
+    background = None  # set by the caller
+    return Scene(cfg.width, cfg.height, fps, n, cam, trees, background, gain, occluders, defocus,  # type: ignore[arg-type]
                  noise, pick, plan.start_utc, cam_px if np.abs(cam_px).max(initial=0) > 0 else None)
 
 

@@ -94,6 +94,10 @@ class CaptureLook:
         return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in asdict(self).items()}
 
 
+def _four(values: np.ndarray) -> tuple[float, float, float, float]:
+    return (float(values[0]), float(values[1]), float(values[2]), float(values[3]))
+
+
 def _log_uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
     return float(np.exp(rng.uniform(np.log(max(lo, 1e-6)), np.log(max(hi, 1e-6)))))
 
@@ -112,13 +116,13 @@ def draw_capture(rng: np.random.Generator, c: CaptureConfig, *, crown_px: float 
         ae_amp=float(rng.uniform(*c.ae_drift)),
         wb_amp=(float(wb[0]), float(wb[1]), float(wb[2])),
         drift_s=float(rng.uniform(*c.drift_s)),
-        drift_phase=tuple(float(p) for p in rng.uniform(0, 2 * np.pi, 4)),
+        drift_phase=_four(rng.uniform(0, 2 * np.pi, 4)),
         interlace=bool(rng.random() < c.interlace_share),
         jpeg_quality=int(rng.integers(c.mjpeg_quality[0], c.mjpeg_quality[1] + 1))
         if rng.random() < c.mjpeg_share
         else 0,
         seed=int(rng.integers(0, 2**31 - 1)),
-    )  # type: ignore[arg-type]
+    )
 
 
 class CaptureCamera:
@@ -175,8 +179,8 @@ class CaptureCamera:
                 out[1::2] = prev[1::2]
         if lk.jpeg_quality:
             ok, buf = cv2.imencode(".jpg", out[..., ::-1], [cv2.IMWRITE_JPEG_QUALITY, lk.jpeg_quality])
-            out = cv2.imdecode(buf, cv2.IMREAD_COLOR)[..., ::-1]
+            out = np.asarray(cv2.imdecode(buf, cv2.IMREAD_COLOR), np.uint8)[..., ::-1]
         self._i += 1
         if (sw, sh) != (w, h):
-            out = cv2.resize(out, (w, h), interpolation=cv2.INTER_LINEAR)
+            out = np.asarray(cv2.resize(out, (w, h), interpolation=cv2.INTER_LINEAR), np.uint8)
         return np.ascontiguousarray(out)

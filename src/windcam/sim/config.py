@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import datetime as dt
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
@@ -137,7 +137,7 @@ class SimConfig(StageConfig):
         """libx264 options beyond preset and CRF (the loop filter, see ``deblock``)."""
         return {"deblock": "2:2"} if self.deblock else {}
 
-    def resolved(self, key: str) -> object:
+    def resolved(self, key: str) -> Any:
         """A preset-dependent field: its value, or the preset's default when left as None."""
         value = getattr(self, key)
         return PRESET_DEFAULTS[self.preset][key] if value is None else value

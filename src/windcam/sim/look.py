@@ -8,8 +8,9 @@ the fixed look of the first simulator (sunny, still grass, a still camera).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, replace
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field, field_validator
@@ -130,7 +131,7 @@ class SessionLook:
         return d | ({"capture": self.capture.to_dict()} if self.capture is not None else {})
 
 
-def _choice(rng: np.random.Generator, weights: dict[str, float]) -> str:
+def _choice(rng: np.random.Generator, weights: Mapping[Any, float]) -> str:
     keys = sorted(weights)
     p = np.array([weights[k] for k in keys], float)
     return str(keys[int(rng.choice(len(keys), p=p / p.sum()))])
@@ -149,8 +150,8 @@ def draw_look(rng: np.random.Generator, r: RandomizeConfig, *, fps: float | None
                            x264_preset or "ultrafast", 1.0 if noise_sigma is None else noise_sigma, None, 0.0, 0.0,
                            (0.0, 0.0), (1.0, 1.0), 0.0, 0.0, (0.0, 0.0), 0.0, 0.3)
     u = rng.uniform
-    light = _choice(rng, dict(r.lighting))
-    ground = _choice(rng, dict(r.ground))
+    light = _choice(rng, r.lighting)
+    ground = _choice(rng, r.ground)
     fps_drawn = float(r.fps[int(rng.integers(0, len(r.fps)))])
     crf_drawn = int(rng.integers(r.crf[0], r.crf[1] + 1))
     preset = str(r.x264_presets[int(rng.integers(0, len(r.x264_presets)))])

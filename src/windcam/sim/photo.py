@@ -81,7 +81,7 @@ def vegetation_mask(rgb: np.ndarray, *, texture_std: float = 4.0, min_area_frac:
     n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     keep = np.zeros(n, bool)
     keep[1:] = stats[1:, cv2.CC_STAT_AREA] >= min_area_frac * mask.size
-    return keep[labels]
+    return keep[np.asarray(labels)]
 
 
 class PhotoPlate:
@@ -145,8 +145,10 @@ def photo_sprites(rgb: np.ndarray, mask: np.ndarray, rng: np.random.Generator, *
 
 def build_photo_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Scene, SessionSpec]:
     """A session animating the backdrop's vegetation (see the module docstring)."""
+    if cfg.backdrop is None:
+        raise ConfigError("photo mode needs a backdrop still", settings=("backdrop",))
     width = cfg.width if "width" in cfg.model_fields_set else None
-    rgb = load_backdrop(cfg.backdrop, width)  # type: ignore[arg-type]
+    rgb = load_backdrop(cfg.backdrop, width)
     H, W = rgb.shape[:2]
     cfg = cfg.model_copy(update={"width": W, "height": H})
     mask = vegetation_mask(rgb)
@@ -155,13 +157,14 @@ def build_photo_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Sce
                           "trees or shrubs in view", settings=("backdrop",))
     look = session_look(cfg, plan)
     plan = dataclasses.replace(plan, leaf_density=1.0)  # the still shows the foliage there is
-    pool = list(cfg.resolved("species"))  # type: ignore[arg-type]
+    pool = list(cfg.resolved("species"))
     placed = photo_sprites(rgb, mask, rng_for(cfg.seed, 20, plan.index), max_trees=int(cfg.resolved("n_trees")),
                            species=pool[0])
     n = int(round(cfg.minutes * 60 * look.fps))
     t_rel = np.arange(n) / look.fps
     focal = 0.9 * W
-    layout = [(0.0, 10.0 + k, sprite.crown_xyxy[3] - sprite.crown_xyxy[1]) for k, (sprite, _) in enumerate(placed)]
+    layout = [(0.0, 10.0 + k, float(sprite.crown_xyxy[3] - sprite.crown_xyxy[1]))
+              for k, (sprite, _) in enumerate(placed)]
     cfg_species = cfg.model_copy(update={"species": pool[:1]})
     trees, specs = scene_trees(cfg_species, plan, syn, layout, plan.start_utc.value / 1e9 + t_rel, look.fps, look,
                                sprites=[s for s, _ in placed])
@@ -177,6 +180,6 @@ def build_photo_scene(cfg: SimConfig, plan: DayPlan, syn: Synoptic) -> tuple[Sce
     by = np.array([[y0 + s.base_xy[1]] for s, (_, y0) in placed]) * np.ones((1, n))
     forward = np.arange(10.0, 10.0 + k)[:, None] * np.ones((1, n))
     scene.placement = Projection(u, by, np.ones((k, n)), forward, np.ones((k, n), bool))
-    scene.background = PhotoPlate(rgb, mask, scene.margin)  # type: ignore[assignment]
+    scene.background = PhotoPlate(rgb, mask, scene.margin)  # type: ignore[assignment]  # draws as a Background
     scene.occluders, scene.defocus = [], []
     return scene, session_spec(plan, scene, specs, look)

@@ -20,13 +20,16 @@ import logging
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
 import pandas as pd
 
 from windcam import __version__
-from windcam._io import (
+from windcam.clips import SPLITS, ClipSpec, split_days
+from windcam.errors import ConfigError
+from windcam.io import (
     check_image_path,
     check_out_folder,
     save_figure_atomic,
@@ -34,8 +37,6 @@ from windcam._io import (
     write_json_atomic,
     write_text_atomic,
 )
-from windcam.clips import SPLITS, ClipSpec, split_days
-from windcam.errors import ConfigError
 from windcam.progress import Progress, ProgressUpdate
 from windcam.sim.build import build_scene, rng_for, session_look
 from windcam.sim.capture import CaptureCamera
@@ -255,7 +256,7 @@ class SimResult:
     videos: list[Path]
     truth: list[Path]
     station_files: list[Path]
-    floor: dict[str, object]
+    floor: dict[str, Any]
 
 
 def campaign(cfg: SimConfig) -> tuple[list[DayPlan], Synoptic, float]:
@@ -401,9 +402,9 @@ def _write_crop_sidecar(video: Path, plan: DayPlan, truth: pd.DataFrame, frame_w
                                                    "crop_xyxy": [int(v) for v in crop]})
 
 
-def _frame_rows(by_frame: object, i: int) -> pd.DataFrame:
+def _frame_rows(by_frame: Any, i: int) -> pd.DataFrame:
     try:
-        return by_frame.get_group(i)  # type: ignore[union-attr]
+        return by_frame.get_group(i)
     except KeyError:
         return pd.DataFrame(columns=["x1", "y1", "x2", "y2", "visible_frac", "tree_id", "wind_kmh"])
 
@@ -449,7 +450,7 @@ class _YoloExport:
 def _write_preview(path: Path, previews: list[tuple[np.ndarray, pd.DataFrame]], windows: pd.DataFrame,
                    hourly: WindSeries, plan: DayPlan) -> None:
     """Contact sheet of frames with crown boxes, and the wind series under it."""
-    from windcam._io import pyplot
+    from windcam.io import pyplot
 
     plt = pyplot()
 

@@ -243,8 +243,8 @@ def truth_table(scene: Scene, proj: Projection | None = None) -> pd.DataFrame:
         sh, sw = o.sprite.shape[:2]
         occ_box[idx] = np.stack([x0, np.full(idx.size, o.top_px), x0 + sw, np.full(idx.size, o.top_px + sh)], axis=1)
         # exact silhouette pixels inside the frame, from the alpha column sums of the visible rows
-        rows = o.sprite[max(0, -o.top_px): max(0, min(sh, scene.height - o.top_px)), :, 3]
-        col = np.concatenate([[0.0], np.cumsum(rows.sum(axis=0) / 255.0)])
+        alpha_rows = o.sprite[max(0, -o.top_px): max(0, min(sh, scene.height - o.top_px)), :, 3]
+        col = np.concatenate([[0.0], np.cumsum(alpha_rows.sum(axis=0) / 255.0)])
         lo = np.clip(-x0, 0, sw)
         hi = np.clip(scene.width - x0, 0, sw)
         occ_cover[idx] += np.where(hi > lo, col[hi] - col[lo], 0.0) / (scene.width * scene.height)
@@ -254,7 +254,7 @@ def truth_table(scene: Scene, proj: Projection | None = None) -> pd.DataFrame:
     for d in scene.defocus:
         defocus[d.start:min(d.end, n)] = d.sigma_px
     cam = scene.cam_px if scene.cam_px is not None else np.zeros((n, 2))
-    rows = []
+    rows: list[pd.DataFrame] = []
     for k, t in enumerate(scene.trees):
         vis = proj.visible[k]
         if not vis.any():

@@ -154,7 +154,8 @@ class _Canvas:
 
     def rgba(self, size: tuple[int, int]) -> np.ndarray:
         """Reduced to ``size`` (w, h) with INTER_AREA, un-premultiplied."""
-        img, alpha = self.img, self.alpha
+        img: np.ndarray = self.img
+        alpha: np.ndarray = self.alpha
         if (img.shape[1], img.shape[0]) != size:
             img = cv2.resize(img, size, interpolation=cv2.INTER_AREA)
             alpha = cv2.resize(alpha, size, interpolation=cv2.INTER_AREA)
@@ -253,7 +254,7 @@ def _draw_foliage(rng: np.random.Generator, species: Species, fr: _Frame, sil: _
                                (core[:, 1] - fr.crown_cy) / (0.75 * fr.crown_h / 2))]
         dark = _colours(rng, species, light, rng.uniform(0.0, 0.15, len(core)))
         for (x, y), c in zip(core, dark, strict=True):
-            canvas.leaf(x, y, spread * rng.uniform(1.0, 1.6), rng.uniform(0, 180), tuple(int(v) for v in c))
+            canvas.leaf(x, y, spread * rng.uniform(1.0, 1.6), rng.uniform(0, 180), (int(c[0]), int(c[1]), int(c[2])))
     centre = rng.integers(0, len(tip_arr), n_leaves)
     offset = rng.normal(0, spread, (n_leaves, 2))
     pts = tip_arr[centre] + offset
@@ -311,9 +312,9 @@ def _draw_palm(rng: np.random.Generator, species: Species, fr: _Frame, canvas: _
             d = math.atan2(y1 - y0, x1 - x0)
             taper = (1.0 - j / len(spine)) ** 0.5
             for sgn in (1, -1):
-                a = d + sgn * math.radians(rng.uniform(55, 75)) + math.radians(25) * (1 if math.cos(d) > 0 else -1)
+                ang = d + sgn * math.radians(rng.uniform(55, 75)) + math.radians(25) * (1 if math.cos(d) > 0 else -1)
                 ll = leaflet * taper
-                ex, ey = x0 + math.cos(a) * ll, y0 + math.sin(a) * ll + 0.3 * ll
+                ex, ey = x0 + math.cos(ang) * ll, y0 + math.sin(ang) * ll + 0.3 * ll
                 canvas.line((x0, y0), (ex, ey), max(0.008 * h, 1.0), lcols[2 * j + (sgn > 0)])
         mid = spine[len(spine) // 2]
         tips.append((mid[0], mid[1], k))

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from windcam._io import write_bytes_atomic
 from windcam.clips import ClipSpec
+from windcam.io import write_bytes_atomic
 
 __all__ = ["read_truth", "window_truth", "write_truth"]
 

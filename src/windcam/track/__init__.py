@@ -16,7 +16,7 @@ __all__ = ["KalmanBoxTrack", "Sort", "associate", "track_file"]
 def track_file(det_txt: str | Path, out: str | Path, *, cfg: SortConfig | None = None) -> int:
     """Run SORT (``cfg``: :class:`~windcam.estimate.config.SortConfig`, Bewley et al.'s
     defaults) over a MOT detections file; write the tracks as MOT text. Returns the rows written."""
-    from windcam._io import check_out_file, write_text_atomic
+    from windcam.io import check_out_file, write_text_atomic
     from windcam.track.config import SortConfig
     from windcam.track.mot import format_rows, iter_frames, read_mot
 

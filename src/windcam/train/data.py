@@ -37,7 +37,7 @@ def read_norm(root: str | Path, *, flow: bool) -> Norm:
         raise DatasetError(f"{root} has no flow channel (flow/flow.json): run `windcam dataset flow {root}` "
                            "or build with `flow: true`")
     return Norm(float(stats["mean"]), float(stats["std"]), float(info["mean"]), float(info["std"]),
-                info["params"])  # type: ignore[arg-type]
+                info["params"])
 
 
 def dataset_clip_spec(root: str | Path) -> ClipSpec:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from windcam._io import write_text_atomic
+from windcam.io import write_text_atomic
 from windcam.progress import Progress, ProgressUpdate
 from windcam.train.config import GridConfig
 

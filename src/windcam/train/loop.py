@@ -156,7 +156,8 @@ class _Run:
     def _loader(self, ds: ClipDataset, order: np.ndarray | None) -> Any:
         import torch
 
-        return torch.utils.data.DataLoader(ds, batch_size=self.cfg.batch_size, shuffle=False,
+        dataset: Any = ds  # map-style: __len__ and __getitem__, no torch base class
+        return torch.utils.data.DataLoader(dataset, batch_size=self.cfg.batch_size, shuffle=False,
                                            sampler=None if order is None else order.tolist(),
                                            num_workers=self.cfg.workers, persistent_workers=False)
 
@@ -312,7 +313,7 @@ def _parent(cfg: TrainConfig, base_dir: Path, task: str, norm: Norm, clip: ClipS
 
 
 def _write_history(out: Path, history: list[dict[str, float]]) -> None:
-    from windcam._io import atomic_path
+    from windcam.io import atomic_path
 
     with atomic_path(out / "history.csv") as tmp, open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, HISTORY_COLUMNS, lineterminator="\n")
@@ -329,7 +330,7 @@ def train(cfg: TrainConfig, out: str | Path, *, base_dir: str | Path = ".", resu
     from windcam.train.plots import plot_history
 
     root = (Path(base_dir) / cfg.dataset).resolve()
-    from windcam._io import check_out_folder
+    from windcam.io import check_out_folder
 
     out = check_out_folder(out, what="training run")
     run = _Run(cfg, root, out, Path(base_dir))  # reads the dataset: nothing is written before it is found sound

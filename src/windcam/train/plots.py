@@ -10,11 +10,11 @@ __all__ = ["plot_history"]
 
 def plot_history(history: list[dict[str, float]], path: str | Path, *, task: str) -> Path:
     """Write the training curves of ``history`` (rows of ``history.csv``) to ``path``."""
-    from windcam._io import pyplot
+    from windcam.io import pyplot
 
     plt = pyplot()
 
-    from windcam._io import save_figure_atomic
+    from windcam.io import save_figure_atomic
 
     epochs = [h["epoch"] for h in history]
     fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)

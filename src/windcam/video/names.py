@@ -152,4 +152,4 @@ def sidecar_crop(path: str | Path) -> tuple[int, int, int, int] | None:
         return None
     if not (isinstance(value, list) and len(value) == 4 and all(isinstance(v, int) for v in value)):
         raise VideoError(f"{sidecar}: crop_xyxy must be four whole pixel numbers [x1, y1, x2, y2], got {value!r}")
-    return tuple(value)  # type: ignore[return-value]
+    return (value[0], value[1], value[2], value[3])

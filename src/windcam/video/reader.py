@@ -79,7 +79,7 @@ def luma(frame: av.VideoFrame) -> np.ndarray:
         except (ValueError, av.error.FFmpegError) as exc:
             raise VideoError(f"cannot convert a {frame.format.name} frame to greyscale ({exc})") from None
     plane = frame.planes[0]
-    buf = np.frombuffer(plane, np.uint8)
+    buf = np.frombuffer(memoryview(plane), np.uint8)
     return buf.reshape(plane.height, plane.line_size)[:, : plane.width]
 
 

@@ -12,8 +12,8 @@ import av
 import cv2
 import numpy as np
 
-from windcam._io import commit_temp, temp_path_for
 from windcam.errors import VideoError
+from windcam.io import commit_temp, temp_path_for
 
 __all__ = ["VideoWriter"]
 
@@ -65,7 +65,7 @@ class VideoWriter:
         """Append one RGB frame (BGR with ``bgr=True``, as OpenCV draws)."""
         if rgb.shape != (self.height, self.width, 3):
             raise VideoError(f"{self.path}: frame shape {rgb.shape}, expected {(self.height, self.width, 3)}")
-        yuv = cv2.cvtColor(rgb, cv2.COLOR_BGR2YUV_I420 if bgr else cv2.COLOR_RGB2YUV_I420)
+        yuv = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_BGR2YUV_I420 if bgr else cv2.COLOR_RGB2YUV_I420), np.uint8)
         frame = av.VideoFrame.from_ndarray(yuv, format="yuv420p")
         frame.pts = self.frames
         frame.time_base = 1 / self._rate

@@ -146,9 +146,10 @@ def _segments(runs: Iterator[Run], spec, cfg: WatchConfig, start_utc: pd.Timesta
                     origin = t
                 size = (frame.width, frame.height)
                 for w in asm.push(pts, frame_images(frame)):
-                    if clocks[-1] == "arrival" and w.index == 0 and run.realtime() is not None:
+                    sender_s = run.realtime() if clocks[-1] == "arrival" and w.index == 0 else None
+                    if sender_s is not None:
                         # the sender's wall clock (RTCP), known by the end of the first segment
-                        origin = pd.Timestamp(run.realtime() + (asm.first_pts or 0.0), unit="s", tz="UTC")
+                        origin = pd.Timestamp(sender_s + (asm.first_pts or 0.0), unit="s", tz="UTC")
                         clocks[-1] = RTCP
                     t0 = origin + pd.Timedelta(seconds=round(w.start_s - (asm.first_pts or 0.0), 6))  # to 1 µs
                     seg = segment_of(w, asm)
@@ -196,9 +197,9 @@ def watch(source: str, out: str | Path, *, model: str | Path = "default", detect
     clock, as ``watch.json`` says. ``state_hook`` receives the :class:`LiveState` the live
     page reads, before the first frame.
     """
-    from windcam._io import check_out_folder, folder_lock, write_json_atomic
     from windcam.estimate.pipeline import LiveCrowns, open_estimate_detector, uses_crown_map
     from windcam.estimate.run import open_motion_model
+    from windcam.io import check_out_folder, folder_lock, write_json_atomic
     from windcam.video.names import start_or_none
 
     cfg = cfg or WatchConfig()

@@ -17,8 +17,8 @@ from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
-from windcam._io import json_safe
 from windcam.errors import ConfigError
+from windcam.io import json_safe
 from windcam.watch.run import LiveState
 
 logger = logging.getLogger(__name__)
@@ -124,7 +124,7 @@ class LiveServer:
 
     @property
     def url(self) -> str:
-        host, port = self.httpd.server_address[:2]
+        host, port = str(self.httpd.server_address[0]), int(self.httpd.server_address[1])
         return f"http://{host}:{port}/"
 
     def close(self) -> None:

@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import av
 
@@ -165,7 +166,7 @@ class _GrowingFile(io.RawIOBase):
     def tell(self) -> int:
         return self._f.tell()
 
-    def readinto(self, buffer) -> int:  # type: ignore[override]
+    def readinto(self, buffer: Any) -> int:
         idle_since = time.monotonic()
         while True:
             n = self._f.readinto(buffer)

@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from windcam._io import write_bytes_atomic
 from windcam.errors import StationDataError
+from windcam.io import write_bytes_atomic
 from windcam.weather.lst import resolve_lst_offset
 from windcam.weather.series import StationInfo, WindSeries, reader_guard, sort_unique
 

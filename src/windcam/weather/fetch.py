@@ -26,8 +26,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from windcam._io import write_bytes_atomic
 from windcam.errors import ConfigError, FetchError, StationDataError
+from windcam.io import write_bytes_atomic
 from windcam.progress import Progress, ProgressUpdate
 from windcam.weather.config import FetchConfig
 from windcam.weather.eccc import decode_bytes, parse_bulk_hourly_text

@@ -96,7 +96,7 @@ def _series(rows: list[tuple[pd.Timestamp, float, float, float, str]], station: 
         index=index,
     )
     data = sort_unique(data, source=source)
-    cadence = infer_cadence(data.index, default_cadence)  # type: ignore[arg-type]
+    cadence = infer_cadence(data.index, default_cadence)
     return WindSeries(data=data, station=station, cadence=cadence)
 
 

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from windcam._io import write_text_atomic
 from windcam.errors import ConfigError, StationDataError
+from windcam.io import write_text_atomic
 from windcam.timeutil import iso_utc_array
 from windcam.weather.series import COLUMNS, StationInfo, WindSeries, infer_cadence, reader_guard, sort_unique
 
@@ -73,4 +73,4 @@ def parse_plain_csv(text: str, *, source: str = "<csv>") -> WindSeries:
     data = sort_unique(data, source=source)
     station = StationInfo(source_format="plain-csv", files=(source,))
     return WindSeries(data=data, station=station,
-                      cadence=infer_cadence(data.index, pd.Timedelta(hours=1)))  # type: ignore[arg-type]
+                      cadence=infer_cadence(data.index, pd.Timedelta(hours=1)))

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from windcam._io import check_image_path, save_figure_atomic
+from windcam.io import check_image_path, save_figure_atomic
 from windcam.weather.series import WindSeries
 
 __all__ = ["plot_series"]
@@ -31,7 +31,7 @@ def _broken_at_gaps(series: WindSeries, max_gap: pd.Timedelta | str | None) -> t
 def plot_series(series: WindSeries, path: str | Path, *, max_gap: pd.Timedelta | str | None = None) -> Path:
     """Write a PNG of wind speed over time, with missing hours marked and the line broken
     across gaps longer than ``max_gap`` (default 2 × cadence), atomically."""
-    from windcam._io import pyplot
+    from windcam.io import pyplot
 
     plt = pyplot()
 

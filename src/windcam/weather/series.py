@@ -14,6 +14,7 @@ import functools
 import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -127,7 +128,7 @@ class WindSeries:
     @property
     def time_utc(self) -> pd.DatetimeIndex:
         """Observation instants (UTC)."""
-        return self.data.index  # type: ignore[return-value]
+        return self.data.index
 
     @property
     def wind_kmh(self) -> np.ndarray:
@@ -299,7 +300,7 @@ class WindSeries:
         """Trailing time-based rolling mean of wind speed (km/h) over ``window``."""
         return self.data["wind_kmh"].rolling(window, min_periods=1).mean()
 
-    def with_station(self, **changes: object) -> WindSeries:
+    def with_station(self, **changes: Any) -> WindSeries:
         """A copy with station metadata fields replaced."""
         return dataclasses.replace(self, station=dataclasses.replace(self.station, **changes))
 
@@ -413,5 +414,5 @@ def concat_series(parts: Sequence[WindSeries]) -> WindSeries:
     frame = sort_unique(pd.concat([p.data for p in parts]), source=files)
     first = parts[0].station
     station = dataclasses.replace(first, files=tuple(f for p in parts for f in p.station.files))
-    cadence = infer_cadence(frame.index, parts[0].cadence)  # type: ignore[arg-type]
+    cadence = infer_cadence(frame.index, parts[0].cadence)
     return WindSeries(data=frame, station=station, cadence=cadence)

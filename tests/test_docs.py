@@ -1,0 +1,89 @@
+"""The docs as a manual (issue #32): a short README whose links all resolve, headline
+figures from one file (docs/numbers.json), the API reference in step with the code."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+LINK = re.compile(r"(?<!!)\[[^\]]*\]\(([^)\s]+)\)|!\[[^\]]*\]\(([^)\s]+)\)")
+FENCE = re.compile(r"^```.*?^```", re.S | re.M)
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens."""
+    text = re.sub(r"<!--.*?-->", "", heading.strip().lower())
+    return re.sub(r"[^\w\- ]", "", text).replace(" ", "-")
+
+
+def _anchors(page: Path) -> set[str]:
+    text = FENCE.sub("", page.read_text())
+    return {_slug(m.group(1)) for m in re.finditer(r"^#{1,6} (.+)$", text, re.M)}
+
+
+def _links(page: Path) -> list[str]:
+    text = FENCE.sub("", page.read_text())
+    text = re.sub(r"`[^`\n]*`", "", text)
+    return [a or b for a, b in LINK.findall(text)]
+
+
+def test_readme_is_a_front_page():
+    lines = (ROOT / "README.md").read_text().splitlines()
+    assert len(lines) <= 150, f"README.md has {len(lines)} lines (at most 150)"
+
+
+def test_readme_test_command_is_what_ci_runs():
+    readme = (ROOT / "README.md").read_text()
+    ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines() if line.startswith("P=")]
+    assert ci and ci[0] in readme, ".ci/run's command is not the README's test command"
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_link_resolves(page: Path):
+    broken = []
+    for target in _links(page):
+        if re.match(r"[a-z]+:", target):  # http(s), mailto: not followed
+            continue
+        path, _, anchor = target.partition("#")
+        dest = (page.parent / path).resolve() if path else page
+        if not dest.exists() or (anchor and dest.suffix == ".md" and anchor not in _anchors(dest)):
+            broken.append(target)
+    assert not broken, f"{page.relative_to(ROOT)}: links that do not resolve: {broken}"
+
+
+def test_link_check_can_fail(tmp_path: Path):
+    page = tmp_path / "p.md"
+    page.write_text("# Top\n[ok](#top) [gone](missing.md) [bad anchor](#nowhere)\n")
+    assert _links(page) == ["#top", "missing.md", "#nowhere"]
+    assert _anchors(page) == {"top"}
+
+
+def test_headline_figures_come_from_one_file():
+    proc = subprocess.run([sys.executable, str(ROOT / "docs" / "numbers.py")], capture_output=True, text=True,
+                          check=False)
+    assert proc.returncode == 0, proc.stderr
+    readme = (ROOT / "README.md").read_text()
+    assert "<!-- n:" in readme, "the README's headline figures are not marked (docs/numbers.py)"
+
+
+def test_figure_check_catches_a_stale_copy(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("docs_numbers", ROOT / "docs" / "numbers.py")
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    page = tmp_path / "page.md"
+    page.write_text("MAE <!-- n:a -->5.90<!-- /n --> and <!-- n:b -->1<!-- /n -->\n")
+    monkeypatch.setattr(mod, "pages", lambda: [page])
+    monkeypatch.setattr(mod, "ROOT", tmp_path)
+    assert mod.problems({"a": "5.90"}) == ["page.md: unknown figure 'b'"]
+    assert mod.problems({"a": "6.1", "b": "1"}) == ["page.md: a reads '5.90', docs/numbers.json says '6.1'"]
+    mod.write({"a": "6.1", "b": "1"})
+    assert "<!-- n:a -->6.1<!-- /n -->" in page.read_text()
