@@ -69,10 +69,10 @@ def naive_per_clip(path: Path, clips: int) -> float:
                     break
                 if t >= start - 0.02:
                     frames.append((t, f))
-            box = crop_box(f.width, f.height)
+            box = crop_box(f.width, f.height, size=spec.crop_size)
             times = np.array([t for t, _ in frames])
             for t in targets:
-                preprocess(luma(frames[int(np.argmin(np.abs(times - t)))][1]), box)
+                preprocess(luma(frames[int(np.argmin(np.abs(times - t)))][1]), box, spec.out_size)
     return (time.perf_counter() - t0) / clips
 
 

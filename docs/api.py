@@ -91,6 +91,37 @@ def _module_doc(path: Path, dotted: str) -> list[str]:
     return [f"## `{dotted}`\n\n{summary}".rstrip(), *blocks]
 
 
+def _needs(fn: ast.FunctionDef) -> tuple[bool, bool]:
+    """Whether a function needs a Parameters and a Returns/Yields section."""
+    args = [a.arg for a in fn.args.args + fn.args.kwonlyargs if a.arg not in ("self", "cls")]
+    returns = fn.returns is not None and not (isinstance(fn.returns, ast.Constant) and fn.returns.value is None)
+    return bool(args or fn.args.vararg or fn.args.kwarg), returns
+
+
+def undocumented() -> list[str]:
+    """``file:line name`` of each public function or method of the packages whose docstring
+    lacks a numpydoc ``Parameters`` section (it takes arguments) or a ``Returns`` / ``Yields``
+    section (it returns something); properties are left out."""
+    missing = []
+    for pkg in PACKAGES:
+        for path in sorted((SRC / pkg).glob("*.py")):
+            if path.name.startswith("_") and path.name != "__init__.py":
+                continue
+            tree = ast.parse(path.read_text())
+            fns: list[tuple[str, ast.FunctionDef]] = [(n.name, n) for n in tree.body if isinstance(n, ast.FunctionDef)]
+            for cls in (n for n in tree.body if isinstance(n, ast.ClassDef) and not n.name.startswith("_")):
+                fns += [(f"{cls.name}.{m.name}", m) for m in cls.body if isinstance(m, ast.FunctionDef)
+                        and not any(isinstance(d, ast.Name) and d.id == "property" for d in m.decorator_list)]
+            for name, fn in fns:
+                if name.split(".")[-1].startswith("_"):
+                    continue
+                doc = ast.get_docstring(fn) or ""
+                need_p, need_r = _needs(fn)
+                if (need_p and "Parameters\n" not in doc) or (need_r and not re.search(r"(Returns|Yields)\n", doc)):
+                    missing.append(f"{path.relative_to(ROOT)}:{fn.lineno} {name}")
+    return missing
+
+
 def render() -> str:
     """The whole of ``docs/api.md``."""
     text = ["# API reference", "",

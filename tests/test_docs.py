@@ -87,3 +87,24 @@ def test_figure_check_catches_a_stale_copy(tmp_path: Path, monkeypatch: pytest.M
     assert mod.problems({"a": "6.1", "b": "1"}) == ["page.md: a reads '5.90', docs/numbers.json says '6.1'"]
     mod.write({"a": "6.1", "b": "1"})
     assert "<!-- n:a -->6.1<!-- /n -->" in page.read_text()
+
+
+def _api():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("docs_api", ROOT / "docs" / "api.py")
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_public_functions_have_numpydoc_sections():
+    missing = _api().undocumented()
+    assert not missing, f"{len(missing)} public functions lack Parameters/Returns:\n" + "\n".join(missing)
+
+
+def test_api_reference_is_what_the_docstrings_say():
+    proc = subprocess.run([sys.executable, str(ROOT / "docs" / "api.py"), "--check"], capture_output=True, text=True,
+                          check=False)
+    assert proc.returncode == 0, proc.stderr

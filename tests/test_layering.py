@@ -80,3 +80,14 @@ def test_the_private_scan_can_fail(tmp_path):
     path.write_text("from windcam.sim.scene import _draw_tree, project\nimport windcam._secret\n"
                     "from windcam.cli._common import console\n")
     assert _private_imports(path) == {"windcam.sim.scene: _draw_tree", "windcam._secret", "windcam.cli._common"}
+
+
+def test_importing_the_estimate_loads_neither_torch_nor_training():
+    import subprocess
+    import sys
+
+    code = ("import sys, windcam.estimate, windcam.estimate.video, windcam.estimate.pipeline\n"
+            "bad = sorted(m for m in sys.modules if m.split('.')[0] == 'torch' or m.startswith('windcam.train'))\n"
+            "print(bad)\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120)
+    assert proc.stdout.strip() == "[]", proc.stdout

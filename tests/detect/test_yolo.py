@@ -88,3 +88,18 @@ def test_weights_are_never_downloaded(tmp_path):
         open_detector(tmp_path / "yolov8n.pt")
     with pytest.raises(DetectorError, match="expected 'default', 'vegetation'"):
         open_detector("yolov8n")
+
+
+def test_exporting_the_shipped_detector_leaves_its_files_alone(tmp_path, monkeypatch):
+    import hashlib
+
+    from windcam.detect import DEFAULT_DETECTOR, export_detector
+
+    shipped = DEFAULT_DETECTOR.with_suffix(".onnx")
+    before = hashlib.sha256(shipped.read_bytes()).hexdigest()
+    monkeypatch.chdir(tmp_path)
+    onnx = export_detector("default", imgsz=160)
+    assert onnx == tmp_path / "tree-yolov8n.onnx" and onnx.is_file()
+    assert hashlib.sha256(shipped.read_bytes()).hexdigest() == before  # the old code traced over it
+    assert sorted(p.name for p in DEFAULT_DETECTOR.parent.iterdir()) == sorted(
+        f"tree-yolov8n.{s}" for s in ("onnx", "onnx.provenance.json", "pt", "pt.provenance.json"))

@@ -149,7 +149,8 @@ def export(
     onnx: Annotated[bool, typer.Option("--onnx", help="Write ONNX (dynamic batch and size).")] = False,
     imgsz: Annotated[Optional[int], typer.Option("--imgsz", help="Size the graph is traced at, px (default: the "
                                                                  "training size).")] = None,
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Output .onnx (default: beside it).")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Output .onnx (default: beside it; for the "
+                                                                    "shipped model: here).")] = None,
 ) -> None:
     """Export a detector for ONNX Runtime."""
     from windcam.detect import export_detector

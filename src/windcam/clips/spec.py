@@ -62,32 +62,105 @@ class ClipSpec(StageConfig):
         return self.clip_s / 2.0
 
     def sample_offsets_s(self) -> np.ndarray:
-        """Sampling instants relative to the clip start, s, shape (n_frames,)."""
+        """Sampling instants relative to the clip start.
+
+        Returns
+        -------
+        ndarray, shape (n_frames,), float64
+            ``k · clip_s / n_frames`` for k = 0 … n_frames − 1, s.
+        """
         return np.arange(self.n_frames) * (self.clip_s / self.n_frames)
 
     def same_sampling(self, other: ClipSpec) -> bool:
-        """Whether ``other`` cuts the same clips at the same instants (length, stride, frames)."""
+        """Whether ``other`` cuts the same clips at the same instants (length, stride, frames).
+
+        Crop and output size are not compared.
+
+        Parameters
+        ----------
+        other : ClipSpec
+            The spec to compare with (e.g. the one a checkpoint was trained with).
+
+        Returns
+        -------
+        bool
+            True when ``clip_s``, ``stride_s`` and ``n_frames`` are all equal (exactly).
+        """
         return (self.clip_s, self.stride_s, self.n_frames) == (other.clip_s, other.stride_s, other.n_frames)
 
     def sample_instants(self, start_s: float) -> np.ndarray:
-        """Sampling instants of a clip starting at ``start_s`` (stream clock), s, shape (n_frames,)."""
+        """Sampling instants of a clip starting at ``start_s``.
+
+        Parameters
+        ----------
+        start_s : float
+            The clip's start on the stream clock, s.
+
+        Returns
+        -------
+        ndarray, shape (n_frames,), float64
+            ``start_s`` + :meth:`sample_offsets_s`, s (stream clock).
+        """
         return start_s + self.sample_offsets_s()
 
     def count(self, duration_s: float) -> int:
-        """floor((duration − clip_s)/stride_s) + 1 clips fit (0 if the video is shorter than a clip)."""
+        """How many clips fit in a video: floor((duration − clip_s)/stride_s) + 1.
+
+        0 if the video is shorter than a clip. Both the comparison and the floor allow a
+        rounding error of 1e-9 s.
+
+        Parameters
+        ----------
+        duration_s : float
+            The video's duration, s.
+
+        Returns
+        -------
+        int
+            Number of clips, ≥ 0.
+        """
         if duration_s + _EPS < self.clip_s:
             return 0
         return math.floor((duration_s - self.clip_s) / self.stride_s + _EPS) + 1
 
     def window_starts(self, duration_s: float, *, first_pts_s: float = 0.0) -> np.ndarray:
-        """Start times (stream clock, s) of every clip that fits in ``duration_s``, shape (count,)."""
+        """Start times of every clip that fits in ``duration_s``.
+
+        Parameters
+        ----------
+        duration_s : float
+            The video's duration, s.
+        first_pts_s : float, optional
+            Timestamp of the video's first frame on the stream clock, s; the first clip starts
+            there. Default 0.
+
+        Returns
+        -------
+        ndarray, shape (count,), float64
+            ``first_pts_s + k · stride_s``, s (stream clock), for k = 0 … :meth:`count` − 1.
+        """
         return first_pts_s + np.arange(self.count(duration_s)) * self.stride_s
 
     def frame_ranges(self, n_frames: int, fps: float) -> np.ndarray:
-        """For a constant-rate video: per window the frame range [a, b) it spans, shape (count, 2).
+        """For a constant-rate video: per window the frame range [a, b) it spans.
 
         Frame k is shown at k / fps; a window starting at s covers the frames with
-        s ≤ k/fps < s + clip_s (rounded to the nearest frame boundary).
+        s ≤ k/fps < s + clip_s (rounded to the nearest frame boundary). Windows start at the
+        first frame (time 0), every ``stride_s``, as :meth:`window_starts` gives them.
+
+        Parameters
+        ----------
+        n_frames : int
+            Frames in the video (its duration is ``n_frames / fps``); not the frames sampled per
+            clip, the field of the same name.
+        fps : float
+            Frame rate, frames/s.
+
+        Returns
+        -------
+        ndarray, shape (count, 2), int64
+            Per window its first frame ``a`` and one past its last ``b`` (``b ≤ n_frames``);
+            shape (0, 2) when no clip fits.
         """
         starts = self.window_starts(n_frames / fps)
         a = np.rint(starts * fps).astype(np.int64)

@@ -68,7 +68,16 @@ class ClipWindow:
         return self.pending == 0
 
     def stack(self) -> np.ndarray:
-        """The sampled images as one array (n, h, w)."""
+        """The sampled images as one array (n, h, w).
+
+        Call it on a complete window (:attr:`complete`): an open one still holds ``None`` images.
+
+        Returns
+        -------
+        ndarray, shape (n, h, w)
+            The images in instant order, in their own dtype: (n_frames, out_size, out_size) uint8
+            from :func:`~windcam.clips.stream.iter_clips`.
+        """
         return np.stack(self.images)  # type: ignore[arg-type]
 
 
@@ -132,7 +141,22 @@ class ClipAssembler:
             j += 1
 
     def push(self, pts_s: float, get_image: Callable[[], np.ndarray]) -> list[ClipWindow]:
-        """Add the next frame; return the clips it completes (often none), in order."""
+        """Add the next frame; return the clips it completes (often none), in order.
+
+        Parameters
+        ----------
+        pts_s : float
+            The frame's presentation time on the stream clock, s; frames come in presentation
+            order.
+        get_image : callable ``() -> ndarray``
+            Returns the frame's processed image (e.g. (h, w) uint8); called only if some clip
+            samples this frame, and at most once.
+
+        Returns
+        -------
+        list of ClipWindow
+            The clips that are complete and end by ``pts_s``, in order of start; often empty.
+        """
         current = (self.frames_seen, pts_s, get_image)
         self.frames_seen += 1
         if self.first_pts is None:
@@ -154,14 +178,29 @@ class ClipAssembler:
         return done
 
     def duration_s(self) -> float:
-        """Video duration so far: last timestamp − first + one (median recent) frame interval."""
+        """Video duration so far: last timestamp − first + one (median recent) frame interval.
+
+        Returns
+        -------
+        float
+            Duration, s; 0 before the first frame (and no interval is added after only one).
+        """
         if self.first_pts is None or self.last_pts is None:
             return 0.0
         frame = float(np.median(self._intervals)) if self._intervals else 0.0
         return self.last_pts - self.first_pts + frame
 
     def finish(self) -> list[ClipWindow]:
-        """At the end of the stream: complete and return the clips that fit in the video."""
+        """At the end of the stream: complete and return the clips that fit in the video.
+
+        An open clip fits when it ends within :meth:`duration_s`; its instants still without a
+        frame take the last frame. Clips that do not fit are dropped, and no clip is left open.
+
+        Returns
+        -------
+        list of ClipWindow
+            The completed clips, in order of start; empty if no frame was pushed.
+        """
         out: list[ClipWindow] = []
         if self.prev is None or self.first_pts is None:
             return out

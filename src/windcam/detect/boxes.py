@@ -63,8 +63,27 @@ def iou_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def rect_shape(height: int, width: int, imgsz: int, *, stride: int = 32, rect: bool = True) -> tuple[int, int]:
-    """Network input ``(height, width)`` for a frame: ``imgsz`` on the long side, the short
-    side padded up to a multiple of ``stride`` (``rect``), or a square ``imgsz``."""
+    """Network input ``(height, width)`` for a frame.
+
+    ``imgsz`` on the long side, the short side scaled to keep the aspect, both padded up to
+    a multiple of ``stride`` (``rect``), or a square ``imgsz``.
+
+    Parameters
+    ----------
+    height, width : int
+        Frame size, px.
+    imgsz : int
+        Network input size on the long side, px.
+    stride : int, optional
+        The network's stride, px: each side is rounded up to a multiple of it. Default 32.
+    rect : bool, optional
+        A rectangular input (True, default) or the square ``imgsz × imgsz``.
+
+    Returns
+    -------
+    (int, int)
+        Input height and width, px.
+    """
     if not rect:
         return imgsz, imgsz
     r = min(imgsz / height, imgsz / width)
@@ -81,7 +100,20 @@ class Letterbox:
     pad_y: float
 
     def to_frame(self, xyxy: np.ndarray, height: int, width: int) -> np.ndarray:
-        """Boxes in input pixels → boxes in frame pixels, clipped to the frame. Shape (n, 4)."""
+        """Boxes in input pixels → boxes in frame pixels, clipped to the frame.
+
+        Parameters
+        ----------
+        xyxy : ndarray, shape (n, 4)
+            Boxes ``x1, y1, x2, y2`` in pixels of the letterboxed network input.
+        height, width : int
+            The frame's size, px.
+
+        Returns
+        -------
+        ndarray, shape (n, 4), float32
+            The boxes in frame pixels, x in [0, width], y in [0, height] (a new array).
+        """
         out = np.asarray(xyxy, np.float32).copy()
         out[:, [0, 2]] = (out[:, [0, 2]] - self.pad_x) / self.gain
         out[:, [1, 3]] = (out[:, [1, 3]] - self.pad_y) / self.gain
@@ -91,8 +123,25 @@ class Letterbox:
 
 
 def letterbox(frame: np.ndarray, shape: tuple[int, int]) -> tuple[np.ndarray, Letterbox]:
-    """Resize ``frame`` (H, W, 3) uint8 to fit ``shape`` = (h, w) keeping its aspect, and pad
-    the rest evenly with grey 114, as Ultralytics does (bilinear, centred padding)."""
+    """Resize ``frame`` to fit ``shape`` keeping its aspect, and pad the rest evenly with grey.
+
+    As Ultralytics does: bilinear resize, centred padding with grey 114 (:data:`PAD_VALUE`),
+    so both backends see the same pixels.
+
+    Parameters
+    ----------
+    frame : ndarray, shape (H, W, 3), uint8
+        A BGR frame.
+    shape : (int, int)
+        Network input ``(h, w)``, px (:func:`rect_shape`).
+
+    Returns
+    -------
+    image : ndarray, shape (h, w, 3), uint8
+        The letterboxed frame.
+    letterbox : Letterbox
+        Its gain and padding, px, to map boxes back with :meth:`Letterbox.to_frame`.
+    """
     h0, w0 = frame.shape[:2]
     gain = min(shape[0] / h0, shape[1] / w0)
     w1, h1 = round(w0 * gain), round(h0 * gain)
@@ -105,26 +154,59 @@ def letterbox(frame: np.ndarray, shape: tuple[int, int]) -> tuple[np.ndarray, Le
 
 
 def nms(xyxy: np.ndarray, scores: np.ndarray, *, iou_threshold: float, score_threshold: float,
-        max_det: int = 300) -> np.ndarray:
+        max_det: int | None = None) -> np.ndarray:
     """Indices of the boxes kept by greedy non-maximum suppression, best first.
 
     Boxes below ``score_threshold`` are dropped first; a box is suppressed when its IoU with
     a kept, higher-scoring box exceeds ``iou_threshold``. OpenCV's ``NMSBoxes`` does the work.
+
+    Parameters
+    ----------
+    xyxy : ndarray, shape (n, 4)
+        Boxes ``x1, y1, x2, y2``, px.
+    scores : ndarray, shape (n,)
+        Their confidences.
+    iou_threshold : float
+        IoU above which the lower-scoring of two boxes is suppressed.
+    score_threshold : float
+        Boxes scoring at or below this are dropped (OpenCV keeps ``score > score_threshold``).
+    max_det : int, optional
+        Most boxes kept (None: no cap); the detectors pass
+        :class:`~windcam.detect.config.DetectConfig`'s ``max_det``.
+
+    Returns
+    -------
+    ndarray, shape (k,), int64
+        Indices into ``xyxy``, by decreasing score, k ≤ ``max_det`` where given.
     """
     xyxy = np.asarray(xyxy, np.float64).reshape(-1, 4)
     scores = np.asarray(scores, np.float64).reshape(-1)
     if not len(scores):
         return np.zeros(0, np.int64)
     xywh = np.concatenate([xyxy[:, :2], xyxy[:, 2:] - xyxy[:, :2]], axis=1)
-    keep = cv2.dnn.NMSBoxes(xywh.tolist(), scores.tolist(), score_threshold, iou_threshold, top_k=max_det)
+    keep = cv2.dnn.NMSBoxes(xywh.tolist(), scores.tolist(), score_threshold, iou_threshold, top_k=max_det or 0)
     order = np.asarray(keep, np.int64).reshape(-1)
-    return order[np.argsort(-scores[order], kind="stable")][:max_det]
+    return order[np.argsort(-scores[order], kind="stable")][:max_det]  # [:None] keeps all
 
 
 def batches_by_size(frames: list[np.ndarray], size: int) -> list[list[np.ndarray]]:
-    """Consecutive runs of same-sized frames, at most ``size`` each: one network input shape
-    per batch (Ultralytics would letterbox a mixed batch to a square, so a frame's boxes
-    would depend on its neighbours)."""
+    """Consecutive runs of same-sized frames, at most ``size`` each.
+
+    One network input shape per batch (Ultralytics would letterbox a mixed batch to a
+    square, so a frame's boxes would depend on its neighbours). The frames keep their order.
+
+    Parameters
+    ----------
+    frames : list of ndarray
+        Frames, e.g. (H, W, 3) uint8; frames of one ``shape`` may share a batch.
+    size : int
+        Most frames per batch (≥ 1).
+
+    Returns
+    -------
+    list of list of ndarray
+        The frames themselves (not copies), in order, cut into batches.
+    """
     out: list[list[np.ndarray]] = []
     for f in frames:
         if out and len(out[-1]) < size and out[-1][0].shape == f.shape:

@@ -8,7 +8,10 @@ from pydantic import Field
 
 from windcam.config import StageConfig
 
-__all__ = ["DetectConfig", "VegetationConfig"]
+__all__ = ["FALLBACK_IMGSZ", "DetectConfig", "VegetationConfig"]
+
+#: A detector's input size, px, when neither the config nor the model says (Ultralytics' default).
+FALLBACK_IMGSZ = 640
 
 
 class VegetationConfig(StageConfig):
@@ -82,7 +85,7 @@ class VegetationConfig(StageConfig):
 class DetectConfig(StageConfig):
     """Crown detection: model, input size and the seed's post-processing."""
 
-    conf_threshold: float = Field(0.35, ge=0, le=1, description="Keep boxes with confidence ≥ this (seed: 0.35).")
+    conf_threshold: float = Field(0.35, ge=0, le=1, description="Keep boxes with confidence above this (seed: 0.35).")
     iou_threshold: float = Field(0.5, ge=0, le=1, description="NMS IoU threshold (seed: 0.5).")
     imgsz: int | None = Field(None, ge=32, le=4096, description="Network input, px on the long side (multiple of "
                                                                "32); default: the size the model was trained at "

@@ -33,8 +33,23 @@ _NOT_LABELS = {"train.txt", "valid.txt", "val.txt", "test.txt", "obj.names", "ob
 
 
 def source_key(image: Path) -> str:
-    """``YYYY-MM-DD|video`` for a frame (from its name or its JSON sidecar); the image's own
-    name when neither says."""
+    """``YYYY-MM-DD|video`` for a frame: the key :func:`import_cvat` splits by.
+
+    Read from the frame's name (``20240315T110138.250Z_cam1``, as
+    :func:`~windcam.detect.video.frame_name` writes it) or else its JSON sidecar
+    (``time_utc``, ``video``); the image's own name when neither says.
+
+    Parameters
+    ----------
+    image : Path
+        The frame's image file.
+
+    Returns
+    -------
+    str
+        ``YYYY-MM-DD|video``; ``9999-99-99|<image stem>`` (sorted last) when neither the name
+        nor a sidecar gives the day and video.
+    """
     m = _NAME.match(image.stem)
     if m:
         d = m["day"]
@@ -126,7 +141,38 @@ def _convert(label: Path, tree: int) -> str:
 
 def import_cvat(annotations: str | Path, out: str | Path, *, images_dir: str | Path | None = None,
                 split: tuple[float, float] = (85, 15)) -> Path:
-    """Convert a CVAT YOLO export into an Ultralytics dataset in ``out``; return its ``data.yaml``."""
+    """Convert a CVAT YOLO export into an Ultralytics dataset in ``out``; return its ``data.yaml``.
+
+    Only the ``tree`` class is kept, as class 0 (an export with a single class is taken to be
+    trees). Frames are split chronologically by :func:`source_key` (recording day and video)
+    with :func:`~windcam.clips.splits.split_days`; where too few days and videos leave no
+    validation split, ``val`` points at the training images.
+
+    Parameters
+    ----------
+    annotations : str or Path
+        The export ("YOLO 1.1" or "Ultralytics YOLO Detection"), as a ``.zip`` or a folder.
+    out : str or Path
+        Output folder, new or empty: ``images/<split>/``, ``labels/<split>/`` and ``data.yaml``.
+    images_dir : str or Path, optional
+        Where to look up, by file stem, the images the export lacks (e.g. the folder
+        ``windcam detector frames`` wrote).
+    split : (float, float), optional
+        Train and validation shares of the day-and-video keys (counts when they add up to
+        the number of keys). Default 85/15.
+
+    Returns
+    -------
+    Path
+        ``out/data.yaml``.
+
+    Raises
+    ------
+    DetectorError
+        The export is missing, not a zip or folder, unsafe to unpack, has no ``tree`` class,
+        no label files, a malformed label line or a labelled frame without an image; or
+        ``out`` is not empty.
+    """
     annotations, out = Path(annotations), Path(out)
     if not annotations.exists():
         raise DetectorError(f"annotations {annotations} do not exist")

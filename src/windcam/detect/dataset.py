@@ -25,7 +25,18 @@ class LabelledImage:
     normalized: np.ndarray
 
     def boxes(self, width: int, height: int) -> np.ndarray:
-        """The true boxes (m, 4) xyxy in pixels (float64) of a ``width`` × ``height`` image."""
+        """The true boxes in pixels of a ``width`` × ``height`` image.
+
+        Parameters
+        ----------
+        width, height : int
+            The decoded image's size, px.
+
+        Returns
+        -------
+        ndarray, shape (m, 4), float64
+            Boxes ``x1, y1, x2, y2``, px.
+        """
         return normalized_to_xyxy(self.normalized, width, height)
 
     @property
@@ -41,14 +52,41 @@ class LabelledImage:
 
 
 def normalized_to_xyxy(normalized: np.ndarray, width: int, height: int) -> np.ndarray:
-    """YOLO's normalised ``cx, cy, w, h`` (m, 4) → xyxy (m, 4) in pixels (float64)."""
+    """YOLO's normalised ``cx, cy, w, h`` → boxes ``x1, y1, x2, y2`` in pixels.
+
+    Parameters
+    ----------
+    normalized : ndarray, shape (m, 4)
+        Box centres and sizes as shares of the image width and height.
+    width, height : int
+        The image's size, px.
+
+    Returns
+    -------
+    ndarray, shape (m, 4), float64
+        Boxes ``x1, y1, x2, y2``, px.
+    """
     cx, cy, w, h = np.asarray(normalized, np.float64).reshape(-1, 4).T
     return np.stack([(cx - w / 2) * width, (cy - h / 2) * height, (cx + w / 2) * width, (cy + h / 2) * height],
                     axis=1).reshape(-1, 4)
 
 
 def label_path(image: Path) -> Path:
-    """The label file Ultralytics pairs with ``image``: ``…/images/…/x.jpg`` → ``…/labels/…/x.txt``."""
+    """The label file Ultralytics pairs with ``image``: ``…/images/…/x.jpg`` → ``…/labels/…/x.txt``.
+
+    The last ``images`` folder of the path becomes ``labels``; without one, the ``.txt``
+    lies beside the image.
+
+    Parameters
+    ----------
+    image : Path
+        An image file of a dataset.
+
+    Returns
+    -------
+    Path
+        Its label file (not checked to exist).
+    """
     parts = list(image.parts)
     for i in range(len(parts) - 1, -1, -1):
         if parts[i] == "images":
@@ -58,7 +96,26 @@ def label_path(image: Path) -> Path:
 
 
 def read_normalized(path: Path) -> np.ndarray:
-    """YOLO label lines ``class cx cy w h`` → (m, 4) normalised ``cx, cy, w, h`` (none if no file)."""
+    """YOLO label lines ``class cx cy w h`` → normalised ``cx, cy, w, h`` (none if no file).
+
+    The class column is not read: every box counts as a tree.
+
+    Parameters
+    ----------
+    path : Path
+        A YOLO label file; a missing file means an image without boxes.
+
+    Returns
+    -------
+    ndarray, shape (m, 4), float64
+        Box centres and sizes as shares of the image size, in [0, 1]; (0, 4) when there is
+        no file or no line.
+
+    Raises
+    ------
+    DetectorError
+        A line is not five numbers with coordinates in [0, 1] (the message names the line).
+    """
     if not path.is_file():
         return np.zeros((0, 4))
     rows = []
@@ -77,12 +134,35 @@ def read_normalized(path: Path) -> np.ndarray:
 
 
 def read_labels(path: Path, width: int, height: int) -> np.ndarray:
-    """YOLO label lines → boxes (m, 4) xyxy in pixels of a ``width`` × ``height`` image."""
+    """YOLO label lines → boxes in pixels of a ``width`` × ``height`` image.
+
+    Parameters
+    ----------
+    path : Path
+        A YOLO label file (:func:`read_normalized`).
+    width, height : int
+        The image's size, px.
+
+    Returns
+    -------
+    ndarray, shape (m, 4), float64
+        Boxes ``x1, y1, x2, y2``, px; (0, 4) when there is no file.
+    """
     return normalized_to_xyxy(read_normalized(path), width, height)
 
 
 def write_labels(path: Path, xyxy: np.ndarray, width: int, height: int) -> None:
-    """Boxes (m, 4) xyxy pixels → a YOLO label file (class 0)."""
+    """Boxes in pixels → a YOLO label file (class 0).
+
+    Parameters
+    ----------
+    path : Path
+        The label file to write (replaced; not atomically).
+    xyxy : ndarray, shape (m, 4)
+        Boxes ``x1, y1, x2, y2``, px.
+    width, height : int
+        The image's size, px: coordinates are written as shares of it, six decimals.
+    """
     lines = [f"0 {(a + c) / 2 / width:.6f} {(b + d) / 2 / height:.6f} {(c - a) / width:.6f} {(d - b) / height:.6f}"
              for a, b, c, d in np.asarray(xyxy, np.float64).reshape(-1, 4)]
     path.write_text("\n".join(lines) + ("\n" if lines else ""))
@@ -104,8 +184,30 @@ def _split_dirs(data_yaml: Path, split: str) -> list[Path]:
 
 
 def read_split(data_yaml: str | Path, split: str = "val") -> list[LabelledImage]:
-    """Every image of one split of an Ultralytics dataset, with its true boxes (label files
-    only are read here; images are decoded by whoever needs their pixels)."""
+    """Every image of one split of an Ultralytics dataset, with its true boxes.
+
+    Only the label files are read here; images are decoded by whoever needs their pixels.
+
+    Parameters
+    ----------
+    data_yaml : str or Path
+        An Ultralytics dataset file; its ``path`` (relative to its own folder) and the
+        split's folder or folders locate the images.
+    split : str, optional
+        The split: ``"train"``, ``"val"`` (default) or ``"test"``.
+
+    Returns
+    -------
+    list of LabelledImage
+        Every image (suffix in :data:`IMAGE_SUFFIXES`) under the split's folders, searched
+        recursively and sorted per folder; an image without a label file has no boxes.
+
+    Raises
+    ------
+    DetectorError
+        The file is missing or unreadable, has no such split, a split folder is missing, a
+        label file is malformed, or the split holds no images.
+    """
     data_yaml = Path(data_yaml)
     if not data_yaml.is_file():
         raise DetectorError(f"detector dataset {data_yaml} does not exist")

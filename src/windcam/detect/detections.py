@@ -65,7 +65,13 @@ class Detections:
 
     @classmethod
     def empty(cls) -> Detections:
-        """No boxes."""
+        """No boxes.
+
+        Returns
+        -------
+        Detections
+            Length 0: ``xyxy`` (0, 4) and ``confidence`` (0,), float32; no track ids.
+        """
         return cls(np.zeros((0, 4), np.float32), np.zeros(0, np.float32))
 
     def __len__(self) -> int:
@@ -89,5 +95,21 @@ class Detections:
         return (self.xyxy[:, :2] + self.xyxy[:, 2:]) / 2
 
     def with_track_id(self, track_id: np.ndarray) -> Detections:
-        """The same boxes carrying ``track_id``."""
+        """The same boxes carrying ``track_id``.
+
+        Parameters
+        ----------
+        track_id : ndarray, shape (n,), int
+            One id per box (stored as int64).
+
+        Returns
+        -------
+        Detections
+            A new instance; this one is unchanged.
+
+        Raises
+        ------
+        ValueError
+            ``track_id`` does not hold one id per box.
+        """
         return Detections(self.xyxy, self.confidence, track_id)

@@ -16,8 +16,28 @@ GREEN_BGR = (60, 220, 60)
 
 def draw_detections(frame: np.ndarray, dets: Detections, *, labels: Sequence[str] | None = None,
                     colour: tuple[int, int, int] = GREEN_BGR) -> np.ndarray:
-    """A copy of ``frame`` (H, W, 3) uint8 with each box and its label (default: the
-    confidence, and the track id when there is one)."""
+    """A copy of ``frame`` with each box and its label.
+
+    Line width and font size follow the frame's height; each label is written in black on a
+    filled box of ``colour`` at the box's top-left corner, kept inside the frame.
+
+    Parameters
+    ----------
+    frame : ndarray, shape (H, W, 3), uint8
+        A BGR frame (left unchanged).
+    dets : Detections
+        Boxes in the frame's pixels.
+    labels : sequence of str, optional
+        One label per box. Default: the confidence (two decimals), after ``#id`` when the
+        boxes carry track ids.
+    colour : (int, int, int), optional
+        Box colour, BGR. Default :data:`GREEN_BGR`.
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), uint8
+        The annotated copy, BGR.
+    """
     out = frame.copy()
     h = frame.shape[0]
     thick = max(1, round(h / 360))

@@ -22,7 +22,41 @@ EVAL_CONF = 0.001
 
 def evaluate_detector(weights: str | Path, data_yaml: str | Path, *, split: str = "val", backend: Backend = "auto",
                       cfg: DetectConfig | None = None, progress: Progress | None = None) -> dict[str, object]:
-    """mAP@50, mAP@50-95, precision and recall of a detector on one split of ``data_yaml``."""
+    """mAP@50, mAP@50-95, precision and recall of a detector on one split of ``data_yaml``.
+
+    The detector runs with its confidence threshold lowered to :data:`EVAL_CONF`, so the
+    precision-recall curve is complete; precision and recall are reported at
+    ``cfg.conf_threshold`` (:func:`~windcam.detect.metrics.detection_metrics`).
+
+    Parameters
+    ----------
+    weights : str or Path
+        The detector: a name or a file, as for :func:`~windcam.detect.open_detector`.
+    data_yaml : str or Path
+        An Ultralytics dataset file (:func:`~windcam.detect.dataset.read_split`).
+    split : str, optional
+        The split scored. Default ``"val"``.
+    backend : {"auto", "yolo", "onnx", "vegetation"}, optional
+        As for :func:`~windcam.detect.open_detector`. Default ``"auto"``.
+    cfg : DetectConfig, optional
+        The detector's settings; its ``conf_threshold`` is the operating point reported, its
+        ``batch`` the images per call. Default: :class:`~windcam.detect.config.DetectConfig`'s.
+    progress : Progress, optional
+        Called after each batch with the images scored so far and their total.
+
+    Returns
+    -------
+    dict
+        :func:`~windcam.detect.metrics.detection_metrics`' ``map50``, ``map50_95``,
+        ``precision``, ``recall``, ``frames``, ``boxes`` and ``predictions``, plus ``detector``
+        (``weights`` as text), ``backend``, ``split``, ``data``, ``imgsz`` (the input size, px;
+        None for the vegetation detector) and ``conf_threshold``.
+
+    Raises
+    ------
+    DetectorError
+        The detector or the dataset cannot be read, or an image cannot be decoded.
+    """
     cfg = cfg or DetectConfig()
     detector = open_detector(weights, backend=backend, cfg=cfg.model_copy(update={"conf_threshold": EVAL_CONF}))
     items = read_split(data_yaml, split)

@@ -23,7 +23,26 @@ IOU_THRESHOLDS = np.round(np.linspace(0.5, 0.95, 10), 2)
 
 
 def match_tp(pred_xyxy: np.ndarray, true_xyxy: np.ndarray, thresholds: np.ndarray = IOU_THRESHOLDS) -> np.ndarray:
-    """True-positive flags (n_pred, n_thresholds) for one frame's predictions."""
+    """True-positive flags for one frame's predictions.
+
+    Per IoU threshold, each true box is matched at most once, to the prediction with the
+    highest IoU at or above the threshold, and each prediction at most once. Predictions
+    compete by IoU alone (confidence plays no part here).
+
+    Parameters
+    ----------
+    pred_xyxy : ndarray, shape (n_pred, 4)
+        Predicted boxes ``x1, y1, x2, y2``, px.
+    true_xyxy : ndarray, shape (m, 4)
+        True boxes, in the same pixels.
+    thresholds : ndarray, shape (n_thresholds,), optional
+        IoU thresholds. Default :data:`IOU_THRESHOLDS` (0.50, 0.55, …, 0.95).
+
+    Returns
+    -------
+    ndarray, shape (n_pred, n_thresholds), bool
+        True where the prediction matches a true box at that threshold.
+    """
     tp = np.zeros((len(pred_xyxy), len(thresholds)), bool)
     if not len(pred_xyxy) or not len(true_xyxy):
         return tp

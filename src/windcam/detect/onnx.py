@@ -14,7 +14,7 @@ import cv2
 import numpy as np
 
 from windcam.detect.boxes import Letterbox, batches_by_size, letterbox, nms, rect_shape
-from windcam.detect.config import DetectConfig
+from windcam.detect.config import FALLBACK_IMGSZ, DetectConfig
 from windcam.detect.detections import Detections
 from windcam.errors import DetectorError
 
@@ -24,7 +24,7 @@ __all__ = ["OnnxDetector", "decode_yolov8"]
 
 
 def decode_yolov8(raw: np.ndarray, *, conf_threshold: float, iou_threshold: float,
-                  max_det: int = 300) -> tuple[np.ndarray, np.ndarray]:
+                  max_det: int) -> tuple[np.ndarray, np.ndarray]:
     """Boxes and scores of one image from a YOLOv8 head.
 
     Parameters
@@ -90,16 +90,46 @@ class OnnxDetector:
         self.fixed_hw = (int(dims[0]), int(dims[1])) if all(isinstance(d, int) for d in dims) else None
         self.dynamic_batch = not isinstance(inp.shape[0], int)
         #: the input size: as configured, else the size the model was exported at (its training size)
-        self.imgsz = int(self.cfg.imgsz or _exported_imgsz(self.session) or 640)
+        self.imgsz = int(self.cfg.imgsz or _exported_imgsz(self.session) or FALLBACK_IMGSZ)
 
     def input_shape(self, height: int, width: int) -> tuple[int, int]:
-        """Network input (h, w) for a frame of ``height`` × ``width``."""
+        """Network input (h, w) for a frame of ``height`` × ``width``.
+
+        A model exported without dynamic axes takes only its fixed input; otherwise
+        :func:`~windcam.detect.boxes.rect_shape` at :attr:`imgsz`, with ``cfg.rect``.
+
+        Parameters
+        ----------
+        height, width : int
+            The frame's size, px.
+
+        Returns
+        -------
+        (int, int)
+            Input height and width, px.
+        """
         if self.fixed_hw is not None:
             return self.fixed_hw
         return rect_shape(height, width, self.imgsz, rect=self.cfg.rect)
 
     def detect(self, frames: list[np.ndarray]) -> list[Detections]:
-        """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR."""
+        """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR.
+
+        Consecutive frames of one size run as one network call of up to ``cfg.batch`` frames (one
+        frame per call for a model without a dynamic batch axis), letterboxed to
+        :meth:`input_shape`; boxes are decoded by :func:`decode_yolov8` (windcam's NMS).
+
+        Parameters
+        ----------
+        frames : list of ndarray, shape (H, W, 3), uint8
+            BGR frames; their sizes may differ.
+
+        Returns
+        -------
+        list of Detections
+            One per frame, in order: boxes in that frame's pixels, confidence above ``cfg.conf_threshold``, at most
+            ``cfg.max_det`` boxes; no track ids.
+        """
         out: list[Detections] = []
         for batch in batches_by_size(frames, self.cfg.batch if self.dynamic_batch else 1):
             out.extend(self._detect_batch(batch))

@@ -38,11 +38,27 @@ def train_detector(data_yaml: str | Path, out: str | Path, *, model: str | Path 
         Run folder: weights, ``results.csv`` and Ultralytics' plots.
     model : path or str
         A ``.pt`` to fine-tune, or an architecture ``.yaml`` (``yolov8n.yaml`` …) to train from
-        scratch. Never downloaded.
-    threads : int
-        Torch CPU threads (Ultralytics would otherwise take ``cpu_count − 1``).
+        scratch. Never downloaded. Default ``"yolov8n.yaml"``.
+    threads : int or None
+        Torch CPU threads (Ultralytics would otherwise take ``cpu_count − 1``); None leaves
+        torch's setting. Default 2.
+    device : str
+        Torch device for Ultralytics, e.g. ``"cpu"`` (default), ``"0"`` or ``"cuda:0"``; on the
+        CPU data loading stays in the main process (no workers), elsewhere it takes 4 workers.
     **overrides
-        Any Ultralytics training argument, replacing :data:`SEED_TRAIN_ARGS`.
+        Any Ultralytics training argument, replacing :data:`SEED_TRAIN_ARGS` (and the seed 0,
+        deterministic run); AMP stays off whatever is given.
+
+    Returns
+    -------
+    Path
+        The best weights, ``OUT/weights/best.pt``.
+
+    Raises
+    ------
+    DetectorError
+        The dataset file is missing, ``model`` cannot be loaded, or training ends without
+        best weights.
     """
     from windcam.detect.yolo import load_yolo
 

@@ -56,11 +56,21 @@ def _odd(n: float) -> int:
 def foliage_mask(frame: np.ndarray, cfg: VegetationConfig) -> tuple[np.ndarray, np.ndarray | None]:
     """Crown-candidate pixels of a (H, W, 3) uint8 BGR frame, sky and ground removed.
 
+    Parameters
+    ----------
+    frame : ndarray, shape (H, W, 3), uint8
+        A BGR frame; the detector works at ``cfg.work_width`` (blur and texture windows are in px).
+    cfg : VegetationConfig
+        ``exg_min`` and ``texture_min`` find the sky; ``sky_colour_dist`` and
+        ``ground_colour_dist`` the crowns in front of sky and ground.
+
     Returns
     -------
     mask : ndarray, shape (H, W), bool
-    horizon : ndarray, shape (W,), or None
-        The horizon row of each column, where the frame has a level one.
+        True for foliage: green, or unlike the sky in its row, and not sky; below the
+        horizon only where unlike its row's ground.
+    horizon : ndarray, shape (W,), float32, or None
+        The horizon row of each column, px, where the frame has a level one.
     """
     sky, horizon, green = _sky_and_horizon(frame, cfg)
     return _foliage(frame, sky, horizon, green, cfg), horizon
@@ -145,11 +155,30 @@ def _far_from_rows(lab: np.ndarray, region: np.ndarray, dist: float) -> np.ndarr
 
 def crowns(mask: np.ndarray, cfg: VegetationConfig, horizon: np.ndarray | None = None
            ) -> tuple[np.ndarray, np.ndarray]:
-    """Crown boxes (n, 4) xyxy and their foliage fill (n,) from a foliage mask (H, W) bool.
+    """Crown boxes and their foliage fill from a foliage mask (the close-up route).
 
-    With a ``horizon`` (W,), a component must reach up to it (patches of the ground are
-    not crowns); slivers under 4 % of the frame height are dropped. Each crown's box leaves
-    out its trunk: rows below the widest one and narrower than a quarter of it.
+    The mask is opened (``open_frac``) and closed (``close_frac``); components of at least
+    ``min_area_frac`` of the frame are split by a distance-transform watershed
+    (``split_min_dist_frac``). With a ``horizon`` (W,), a component must reach up to it
+    (patches of the ground are not crowns); slivers under 4 % of the frame height are
+    dropped. Each crown's box leaves out its trunk: rows below the widest one and narrower
+    than a quarter of it.
+
+    Parameters
+    ----------
+    mask : ndarray, shape (H, W), bool
+        Foliage pixels (:func:`foliage_mask`).
+    cfg : VegetationConfig
+        The close-up fields.
+    horizon : ndarray, shape (W,), optional
+        The horizon row of each column, px; None (default) for a frame without a level one.
+
+    Returns
+    -------
+    xyxy : ndarray, shape (n, 4), float32
+        Boxes ``x1, y1, x2, y2`` in the mask's pixels (``x2``, ``y2`` exclusive).
+    fill : ndarray, shape (n,), float32
+        Share of each box that ``mask`` covers, in [0, 1].
     """
     h, w = mask.shape
     m: np.ndarray = mask.astype(np.uint8)
@@ -309,8 +338,27 @@ _CONF_POWER = 0.45
 
 def landscape_crowns(rc: RowContrast, cfg: VegetationConfig, *,
                      contrast_min: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Crown boxes (n, 4) xyxy and confidences (n,) from :func:`row_contrast`'s maps: the
-    regions of :func:`landscape_regions`, scored by :func:`score_regions`."""
+    """Crown boxes and confidences from :func:`row_contrast`'s maps.
+
+    The regions of :func:`landscape_regions`, scored by :func:`score_regions`.
+
+    Parameters
+    ----------
+    rc : RowContrast
+        :func:`row_contrast` of the frame, at the working size.
+    cfg : VegetationConfig
+        The landscape fields.
+    contrast_min : float, optional
+        Contrast a seed pixel needs, ΔE. Default ``cfg.contrast_min`` (the detector also
+        passes each of ``cfg.contrast_steps``).
+
+    Returns
+    -------
+    xyxy : ndarray, shape (n, 4), float32
+        Boxes ``x1, y1, x2, y2`` at the working size, px (``x2``, ``y2`` exclusive).
+    confidence : ndarray, shape (n,), float32
+        In [0, 1].
+    """
     return score_regions(*landscape_regions(rc, cfg, contrast_min=contrast_min), rc, cfg)
 
 
@@ -323,6 +371,23 @@ def landscape_regions(rc: RowContrast, cfg: VegetationConfig, *,
     ``contrast_min`` (default ``cfg.contrast_min``) from their background and greener than
     it, of at least ``landscape_min_area_frac`` of the frame; its region is the seed grown
     by :func:`grow` (the seed itself when ``grow_colour_dist`` is 0).
+
+    Parameters
+    ----------
+    rc : RowContrast
+        :func:`row_contrast` of the frame, at the working size.
+    cfg : VegetationConfig
+        The landscape fields (``landscape_close_frac``, ``landscape_min_area_frac``, the
+        ``grow_*`` ones).
+    contrast_min : float, optional
+        Contrast a seed pixel needs, ΔE (strictly more than this). Default ``cfg.contrast_min``.
+
+    Returns
+    -------
+    labels : ndarray, shape (H, W), int32
+        The grown regions, ``1 … n``; 0: background.
+    seeds : ndarray, shape (H, W), int32
+        The seeds, with the same labels.
     """
     w = rc.contrast.shape[1]
     mask = (rc.contrast > (cfg.contrast_min if contrast_min is None else contrast_min)) & (rc.greener > 0)
@@ -344,6 +409,24 @@ def score_regions(labels: np.ndarray, seeds: np.ndarray, rc: RowContrast,
     1) over its ``seeds`` pixels (those that made it a crown, not those it grew by),
     ``sqrt(area / full_area_frac)`` below that area and ``edge_weight`` on the frame's
     edge, all to the power 0.45 (a product of 0.1 reads 0.35, the seed's threshold).
+
+    Parameters
+    ----------
+    labels : ndarray, shape (H, W), int
+        Regions labelled ``1 … n``, 0 elsewhere; a label without pixels gives no box.
+    seeds : ndarray, shape (H, W), int
+        Nonzero on the seed pixels (:func:`landscape_regions`).
+    rc : RowContrast
+        :func:`row_contrast` of the frame.
+    cfg : VegetationConfig
+        ``contrast_full``, ``green_full``, ``full_area_frac`` and ``edge_weight``.
+
+    Returns
+    -------
+    xyxy : ndarray, shape (n, 4), float32
+        One box per region present, in label order, px (``x2``, ``y2`` exclusive).
+    confidence : ndarray, shape (n,), float32
+        In [0, 1].
     """
     h, w = labels.shape
     n = int(labels.max()) + 1
@@ -385,6 +468,19 @@ def colour_parts(labels: np.ndarray, rc: RowContrast) -> np.ndarray:
     are split in two by k-means on colour and position (the region's longer side scaled to
     40 ΔE), starting from its lighter and its darker half; each part's largest connected
     piece, where the part holds at least a fifth of the region, becomes a region of its own.
+    Regions of fewer than 60 pixels are not split.
+
+    Parameters
+    ----------
+    labels : ndarray, shape (H, W), int
+        Regions labelled ``1 … n``, 0 elsewhere.
+    rc : RowContrast
+        :func:`row_contrast` of the frame (its ``lab`` colours).
+
+    Returns
+    -------
+    ndarray, shape (H, W), int32
+        The parts, labelled ``1 … k`` anew (k ≤ 2n), 0 elsewhere.
     """
     out = np.zeros(labels.shape, np.int32)
     n = 0
@@ -460,9 +556,26 @@ def grow(labels: np.ndarray, xyxy: np.ndarray, rc: RowContrast, cfg: VegetationC
 
 
 def regions(mask: np.ndarray, min_area_frac: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The connected regions (8-connected) of a (H, W) mask covering at least
-    ``min_area_frac`` of it: the label image (H, W), their labels (n,), boxes (n, 4) xyxy
-    and fills (n,) (share of the box the region covers)."""
+    """The connected regions (8-connected) of a mask that cover at least ``min_area_frac`` of it.
+
+    Parameters
+    ----------
+    mask : ndarray, shape (H, W), bool or uint8
+        Nonzero where set.
+    min_area_frac : float
+        The smallest region, as a share of the mask's area H·W.
+
+    Returns
+    -------
+    labels : ndarray, shape (H, W), int32
+        The label image of every component (small ones too); 0: background.
+    big : ndarray, shape (n,), int64
+        The labels of the regions kept.
+    xyxy : ndarray, shape (n, 4), float32
+        Their boxes, px (``x2``, ``y2`` exclusive).
+    fill : ndarray, shape (n,), float32
+        Share of each box the region covers, in (0, 1].
+    """
     _, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
     big = np.nonzero(stats[1:, cv2.CC_STAT_AREA] >= min_area_frac * mask.size)[0] + 1
     xyxy = np.array([[x, y, x + bw, y + bh] for x, y, bw, bh in stats[big, :4]], np.float32).reshape(-1, 4)
@@ -495,7 +608,23 @@ class VegetationDetector:
         self.cfg = cfg or DetectConfig()
 
     def detect(self, frames: list[np.ndarray]) -> list[Detections]:
-        """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR."""
+        """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR.
+
+        Each frame is analysed at ``cfg.vegetation.work_width`` (never enlarged), by the landscape
+        route where it has a level horizon and the close-up route otherwise, then NMS at
+        ``cfg.iou_threshold``; boxes are scaled back to the frame and clipped to it.
+
+        Parameters
+        ----------
+        frames : list of ndarray, shape (H, W, 3), uint8
+            BGR frames; their sizes may differ.
+
+        Returns
+        -------
+        list of Detections
+            One per frame, in order: boxes in that frame's pixels, confidence above ``cfg.conf_threshold``, at most
+            ``cfg.max_det`` boxes; no track ids.
+        """
         return [self._detect_one(f) for f in frames]
 
     def _detect_one(self, frame: np.ndarray) -> Detections:

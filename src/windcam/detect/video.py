@@ -25,15 +25,45 @@ __all__ = ["DetectionRun", "detect_video", "frame_name", "mot_lines", "sample_fr
 
 
 def frame_name(time_utc: pd.Timestamp, video: Path) -> str:
-    """``20240315T110138.250Z_cam1``: the frame's UTC time, then its video's name."""
+    """``20240315T110138.250Z_cam1``: the frame's UTC time, then its video's name.
+
+    Parameters
+    ----------
+    time_utc : pandas.Timestamp
+        The frame's time, UTC (its clock fields are written as they are); milliseconds are
+        truncated.
+    video : Path
+        The source video; its stem ends the name.
+
+    Returns
+    -------
+    str
+        ``YYYYMMDDTHHMMSS.mmmZ_<video stem>``, without suffix.
+    """
     return f"{time_utc.strftime('%Y%m%dT%H%M%S')}.{time_utc.microsecond // 1000:03d}Z_{video.stem}"
 
 
 def sample_times(durations_s: list[float], *, every_s: float, max_frames: int | None) -> list[list[float]]:
-    """Per video (``durations_s``: the time of its last frame), the offsets (s) of the frames
-    to take: every ``every_s`` seconds, then, if
-    more than ``max_frames`` in all, that many spread evenly over all of them (so every
-    video contributes in proportion to its length)."""
+    """Per video, the offsets (s) of the frames to take.
+
+    Every ``every_s`` seconds from the first frame; then, if that is more than ``max_frames``
+    in all, that many spread evenly over all of them (so every video contributes in
+    proportion to its length).
+
+    Parameters
+    ----------
+    durations_s : list of float
+        Per video, the time of its last frame after its first, s.
+    every_s : float
+        Spacing of the offsets, s (> 0).
+    max_frames : int or None
+        Most frames over all videos; None: no limit.
+
+    Returns
+    -------
+    list of list of float
+        Per video (in order), increasing offsets from its first frame, s; a list may be empty.
+    """
     per_video = [list(np.arange(0.0, max(d, 0.0) + 1e-9, every_s)) for d in durations_s]
     flat = [(i, t) for i, ts in enumerate(per_video) for t in ts]
     if max_frames is not None and len(flat) > max_frames:
@@ -46,9 +76,41 @@ def sample_times(durations_s: list[float], *, every_s: float, max_frames: int | 
 def sample_frames(videos: list[Path], out: Path, *, starts_utc: list[pd.Timestamp], every_s: float = 5.0,
                   max_frames: int | None = None, size: tuple[int, int] | None = None,
                   progress: Progress | None = None) -> list[Path]:
-    """Write frames for annotation: JPEG named by UTC time (:func:`frame_name`), bicubic
-    resize to ``size`` = (width, height), and a JSON sidecar (``time_utc``, ``video``,
-    ``pts_s``). Returns the JPEG paths."""
+    """Write frames for annotation.
+
+    Each frame is a JPEG (quality 95) named by its UTC time (:func:`frame_name`), bicubic
+    resized to ``size`` = (width, height), with a JSON sidecar (``time_utc``, ``video``,
+    ``pts_s``). The frames are the ones nearest the offsets of :func:`sample_times`. Returns
+    the JPEG paths.
+
+    Parameters
+    ----------
+    videos : list of Path
+        The source videos.
+    out : Path
+        Output folder (created if need be).
+    starts_utc : list of pandas.Timestamp
+        Per video, the UTC time of its first frame.
+    every_s : float, optional
+        One frame every this many seconds of each video. Default 5.
+    max_frames : int, optional
+        Most frames in all, spread over every video in proportion to its length. Default: no
+        limit.
+    size : (int, int), optional
+        Output width and height, px. Default: each frame's own size.
+    progress : Progress, optional
+        Called after each frame written, with the count and the total planned.
+
+    Returns
+    -------
+    list of Path
+        The JPEG files written, video by video.
+
+    Raises
+    ------
+    VideoError
+        A video cannot be probed or decoded, or a frame cannot be encoded.
+    """
     out.mkdir(parents=True, exist_ok=True)
     infos = [probe(v) for v in videos]
     # the last frame starts one frame interval before the container's duration
@@ -92,8 +154,23 @@ def sample_frames(videos: list[Path], out: Path, *, starts_utc: list[pd.Timestam
 
 
 def mot_lines(frame_index: int, dets: Detections) -> list[str]:
-    """MOT-challenge rows ``frame,id,x,y,w,h,conf,-1,-1,-1`` (frames from 1; id −1 before
-    tracking; :func:`windcam.track.mot.format_rows`)."""
+    """MOT-challenge rows ``frame,id,x,y,w,h,conf,-1,-1,-1`` of one frame's detections.
+
+    Frames count from 1; the id is −1 before tracking (:func:`windcam.track.mot.format_rows`).
+
+    Parameters
+    ----------
+    frame_index : int
+        The frame's number, from 1.
+    dets : Detections
+        The frame's boxes, px.
+
+    Returns
+    -------
+    list of str
+        One row per box (no newline): box ``x, y, w, h`` in px with two decimals, confidence
+        with four.
+    """
     from windcam.track.mot import format_rows
 
     ids = dets.track_id if dets.track_id is not None else np.full(len(dets), -1)
@@ -112,9 +189,45 @@ class DetectionRun:
 
 
 def detect_video(detector, video: Path, out: Path, *, every: int = 1, annotate: bool = True,
-                 batch: int = 8, progress: Progress | None = None) -> DetectionRun:
+                 batch: int, progress: Progress | None = None) -> DetectionRun:
     """Run ``detector`` on every ``every``-th frame of ``video``; write ``detections.txt``
-    (MOT format, frame numbers counting decoded frames from 1) and ``annotated.mp4``."""
+    (MOT format, frame numbers counting decoded frames from 1) and ``annotated.mp4``.
+
+    ``summary.json`` (the counts and the detector's name) is written too.
+
+    Parameters
+    ----------
+    detector : Detector
+        Anything with ``detect(frames) -> list[Detections]`` (:func:`~windcam.detect.open_detector`).
+    video : Path
+        The video file.
+    out : Path
+        Output folder (checked before any work, then created).
+    every : int, optional
+        Take frames 1, 1 + every, 1 + 2·every, … Default 1: every frame.
+    annotate : bool, optional
+        Also write ``annotated.mp4``: the frames taken with their boxes drawn
+        (:func:`~windcam.detect.draw.draw_detections`), at ``fps / every``, cut to an even width
+        and height. Default True.
+    batch : int
+        Frames per ``detector.detect`` call (:class:`~windcam.detect.config.DetectConfig`'s ``batch``).
+    progress : Progress, optional
+        Called after each full batch with the frames decoded so far and the video's frame
+        count (None when unknown).
+
+    Returns
+    -------
+    DetectionRun
+        The files written (``annotated_mp4`` None without ``annotate``), the frames taken,
+        those with at least one box, and the boxes.
+
+    Raises
+    ------
+    VideoError
+        The video cannot be probed or decoded.
+    ConfigError
+        ``out`` is a file or cannot be written.
+    """
     from windcam.io import check_out_folder
     from windcam.video.writer import VideoWriter
 

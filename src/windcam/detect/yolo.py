@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from windcam.detect.boxes import batches_by_size
-from windcam.detect.config import DetectConfig
+from windcam.detect.config import FALLBACK_IMGSZ, DetectConfig
 from windcam.detect.detections import Detections
 from windcam.errors import DetectorError
 
@@ -23,6 +23,25 @@ def load_yolo(weights: str | Path, *, threads: int | None = None):  # -> ultraly
     Never downloads: a name that is not an existing file is refused (Ultralytics would
     fetch ``yolov8n.pt`` from the hub), except the architecture names Ultralytics ships
     inside its package (``yolov8n.yaml`` …), which need no network.
+
+    Parameters
+    ----------
+    weights : str or Path
+        A ``.pt`` file, or a ``.yaml`` / ``.yml`` architecture (a file, or a name Ultralytics ships).
+    threads : int, optional
+        Torch CPU threads, set process-wide (Ultralytics would pick ``cpu_count − 1``).
+        Default: torch's setting is left as it is.
+
+    Returns
+    -------
+    ultralytics.YOLO
+        The model, task ``detect``.
+
+    Raises
+    ------
+    DetectorError
+        The suffix is neither ``.pt`` nor ``.yaml`` / ``.yml``, the ``.pt`` does not exist, or
+        Ultralytics cannot load the file.
     """
     from windcam._offline import ultralytics_offline
 
@@ -63,10 +82,26 @@ class YoloDetector:
         self.model = load_yolo(self.weights, threads=self.cfg.threads)
         self.device = _device(self.cfg.device)
         #: the input size: as configured, else the model's training size
-        self.imgsz = int(self.cfg.imgsz or self.model.overrides.get("imgsz") or 640)
+        self.imgsz = int(self.cfg.imgsz or self.model.overrides.get("imgsz") or FALLBACK_IMGSZ)
 
     def detect(self, frames: list[np.ndarray]) -> list[Detections]:
-        """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR."""
+        """Boxes per frame; ``frames`` are (H, W, 3) uint8 BGR.
+
+        Consecutive frames of one size run as one Ultralytics call of up to ``cfg.batch`` frames,
+        with Ultralytics' own letterbox and NMS at :attr:`imgsz`.
+
+        Parameters
+        ----------
+        frames : list of ndarray, shape (H, W, 3), uint8
+            BGR frames; their sizes may differ.
+
+        Returns
+        -------
+        list of Detections
+            One per frame, in order: boxes in that frame's pixels, confidence above
+            ``cfg.conf_threshold`` (Ultralytics' filter), at most ``cfg.max_det`` boxes; no
+            track ids.
+        """
         out: list[Detections] = []
         c = self.cfg
         for batch in batches_by_size(frames, c.batch):

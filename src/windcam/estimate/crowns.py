@@ -62,6 +62,13 @@ class Crown:
     source: str = "detected"
 
     def to_dict(self) -> dict:
+        """The crown as ``crowns.json`` writes it.
+
+        Returns
+        -------
+        dict
+            ``crown_id``, ``xyxy`` (px, to 0.1), ``confidence``, ``share``, ``source``.
+        """
         return {"crown_id": self.crown_id, "xyxy": [round(float(v), 1) for v in self.xyxy],
                 "confidence": round(self.confidence, 4), "share": round(self.share, 4), "source": self.source}
 
@@ -84,16 +91,49 @@ class CrownMap:
         return len(self.crowns)
 
     def covers(self, segment: int) -> bool:
+        """Whether the map's window holds segment number ``segment``.
+
+        Parameters
+        ----------
+        segment : int
+            A segment's index.
+
+        Returns
+        -------
+        bool
+        """
         return self.first_segment <= segment <= self.last_segment
 
     def tracks(self, n_frames: int) -> list[TreeTrack]:
-        """Each crown as a track seen in all ``n_frames`` sampled frames of a segment, at its
-        box and with its map confidence."""
+        """Each crown as a track seen in all sampled frames of a segment, at its box and with
+        its map confidence.
+
+        Parameters
+        ----------
+        n_frames : int
+            Sampled frames per segment.
+
+        Returns
+        -------
+        list of TreeTrack
+            One per crown, in the map's order.
+        """
         frames = np.arange(n_frames)
         return [TreeTrack(c.crown_id, frames, np.repeat(np.asarray(c.xyxy, np.float64)[None], n_frames, axis=0),
                           np.full(n_frames, c.confidence)) for c in self.crowns]
 
     def to_dict(self, clip_s: float | None = None) -> dict:
+        """The map as ``crowns.json`` writes it.
+
+        Parameters
+        ----------
+        clip_s : float, optional
+            The segment length, s; with it the window's ``t_start_s`` and ``t_end_s`` are added.
+
+        Returns
+        -------
+        dict
+        """
         out = {"first_segment": self.first_segment, "last_segment": self.last_segment, "surveyed": self.surveyed,
                "still": self.still, "held_share": round(self.held_share, 4),
                "crowns": [c.to_dict() for c in self.crowns]}
@@ -104,8 +144,22 @@ class CrownMap:
 
 
 def crown_confidence(confidence: np.ndarray, *, evidence_share: float) -> float:
-    """A crown's confidence from its per-frame confidences (n,) over a window's surveyed
-    frames (0 where it was not found): ``1 − Π(1 − c_k)^(1 / (evidence_share · n))``."""
+    """A crown's confidence from its per-frame confidences over a window's surveyed frames:
+    ``1 − Π(1 − c_k)^(1 / (evidence_share · n))``.
+
+    Parameters
+    ----------
+    confidence : ndarray, shape (n,), float
+        The crown's detection confidence in each surveyed frame, 0 where it was not found.
+    evidence_share : float
+        Share of the frames whose evidence counts as one detection
+        (:class:`~windcam.estimate.config.CrownMapConfig`'s ``evidence_share``).
+
+    Returns
+    -------
+    float
+        In [0, 1); 0 for no frame.
+    """
     c = np.clip(np.asarray(confidence, np.float64), 0.0, 1.0 - 1e-9)
     if c.size == 0:
         return 0.0
@@ -116,8 +170,21 @@ def cluster_detections(dets: Sequence[Detections], *, match_iou: float
                        ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Detections of consecutive frames linked into crowns: a detection joins the crown whose
     mean box it overlaps most (IoU ≥ ``match_iou``, one detection per crown and frame, the
-    Hungarian method where needed); the others start crowns. Returns per crown its frames
-    (k,), boxes (k, 4) and confidences (k,), in order of first appearance."""
+    Hungarian method where needed); the others start crowns.
+
+    Parameters
+    ----------
+    dets : sequence of Detections
+        One per surveyed frame, in order.
+    match_iou : float
+        The least IoU with a crown's mean box that joins it.
+
+    Returns
+    -------
+    list of (frames, boxes, confidences)
+        Per crown, in order of first appearance: frame indices (k,) int, boxes (k, 4)
+        float64 px and confidences (k,) float.
+    """
     frames: list[list[int]] = []
     boxes: list[list[np.ndarray]] = []
     confs: list[list[float]] = []
@@ -140,8 +207,7 @@ def cluster_detections(dets: Sequence[Detections], *, match_iou: float
 
 def crown_map(dets: Sequence[Detections], *, frame_wh: tuple[int, int], cfg: CrownMapConfig, nms_iou: float,
               conf_threshold: float, first_segment: int = 0, last_segment: int = 2**31 - 1) -> CrownMap:
-    """The crowns of one window from its surveyed frames' detections (one
-    :class:`Detections` per frame, down to the floor).
+    """The crowns of one window from its surveyed frames' detections.
 
     A crown found in at least ``cfg.min_share`` of the frames is kept, in its median box,
     with :func:`crown_confidence`; crowns overlapping a more confident one by more than
@@ -149,6 +215,25 @@ def crown_map(dets: Sequence[Detections], *, frame_wh: tuple[int, int], cfg: Cro
     is ``still`` when its crowns hold ``cfg.still_share`` of the detections at or above
     ``conf_threshold`` (a moving camera's crowns cross the frame and join no crown for long).
     Ids run 1… from left to right.
+
+    Parameters
+    ----------
+    dets : sequence of Detections
+        One per surveyed frame, down to the survey's floor.
+    frame_wh : tuple of 2 int
+        The frame's width and height, px.
+    cfg : CrownMapConfig
+        The map's settings.
+    nms_iou : float
+        Crowns overlapping a more confident one by more are dropped.
+    conf_threshold : float
+        The detector's operating confidence, for the ``still`` test.
+    first_segment, last_segment : int, optional
+        The window's segments (inclusive).
+
+    Returns
+    -------
+    CrownMap
     """
     n = len(dets)
     kept_boxes, kept_conf, kept_share = [], [], []
@@ -186,8 +271,25 @@ def _held_share(dets: Sequence[Detections], crowns_xyxy: np.ndarray, conf_thresh
 
 
 def carry_ids(previous: CrownMap | None, current: CrownMap, *, match_iou: float, next_id: int) -> CrownMap:
-    """``current`` with the ids of ``previous``'s crowns it overlaps (IoU ≥ ``match_iou``),
-    so a tree keeps its id from window to window; new crowns get ids from ``next_id`` on."""
+    """A map with the ids of the previous window's crowns it overlaps, so a tree keeps its id
+    from window to window.
+
+    Parameters
+    ----------
+    previous : CrownMap or None
+        The last window's map with crowns (None for the first window: ids are kept).
+    current : CrownMap
+        This window's map.
+    match_iou : float
+        The least IoU that carries an id over.
+    next_id : int
+        The first id for crowns new in this window.
+
+    Returns
+    -------
+    CrownMap
+        ``current`` with its crowns renumbered.
+    """
     if previous is None or not len(previous) or not len(current):
         ids = list(range(next_id, next_id + len(current))) if previous is not None else [c.crown_id for c in
                                                                                           current.crowns]
@@ -207,14 +309,37 @@ def carry_ids(previous: CrownMap | None, current: CrownMap, *, match_iou: float,
 
 
 def thumbnail(grey: np.ndarray) -> np.ndarray:
-    """A frame's luma as a 32×24 float32 thumbnail (for :func:`view_cuts`)."""
+    """A frame's luma as a small thumbnail, for :func:`view_cuts`.
+
+    Parameters
+    ----------
+    grey : ndarray, shape (H, W), uint8
+        The frame's luma.
+
+    Returns
+    -------
+    ndarray, shape (24, 32), float32
+    """
     return cv2.resize(grey, THUMB_WH, interpolation=cv2.INTER_AREA).astype(np.float32)
 
 
 def view_cuts(thumbs: Sequence[np.ndarray], *, min_corr: float) -> np.ndarray:
-    """(n − 1,) bool: the view changes between thumbnails k and k + 1 (their Pearson
-    correlation is below ``min_corr``; a flat thumbnail correlates with nothing, so two
-    flat ones in a row — a covered lens — are no change)."""
+    """Where the view changes between consecutive thumbnails: their Pearson correlation is
+    below ``min_corr`` (a flat thumbnail correlates with nothing, so two flat ones in a row —
+    a covered lens — are no change).
+
+    Parameters
+    ----------
+    thumbs : sequence of ndarray, each shape (24, 32)
+        Thumbnails (:func:`thumbnail`) in order.
+    min_corr : float
+        The least correlation of the same view.
+
+    Returns
+    -------
+    ndarray, shape (n - 1,), bool
+        True at k where the view changes between thumbnails k and k + 1.
+    """
     if len(thumbs) < 2:
         return np.zeros(0, bool)
     flat = np.stack([t.ravel() for t in thumbs]).astype(np.float64)
@@ -227,9 +352,24 @@ def view_cuts(thumbs: Sequence[np.ndarray], *, min_corr: float) -> np.ndarray:
 
 
 def window_bounds(n_segments: int, *, per_window: int, cut_after: Sequence[int] = ()) -> list[tuple[int, int]]:
-    """Segments 0 … n − 1 as windows ``(first, last)`` (inclusive) of about ``per_window``
-    segments, a new one after each segment in ``cut_after``; a stretch between cuts is
-    split into equal windows of at most ``per_window`` (at least one)."""
+    """Segments 0 … n − 1 as windows of about ``per_window`` segments, a new one after each
+    segment in ``cut_after``; a stretch between cuts is split into equal windows of about
+    ``per_window`` (at least one).
+
+    Parameters
+    ----------
+    n_segments : int
+        Segments in the video.
+    per_window : int
+        Segments per window, about.
+    cut_after : sequence of int, optional
+        Segments after which the view changes.
+
+    Returns
+    -------
+    list of (first, last)
+        Each window's first and last segment, inclusive.
+    """
     bounds: list[tuple[int, int]] = []
     starts = [0] + sorted({c + 1 for c in cut_after if 0 <= c < n_segments - 1})
     ends = [s - 1 for s in starts[1:]] + [n_segments - 1]
@@ -247,7 +387,23 @@ def _bad(message: str) -> ConfigError:
 
 
 def parse_boxes(text: str) -> list[tuple[float, float, float, float]]:
-    """``x1,y1,x2,y2[;x1,y1,x2,y2…]`` as boxes, px (one clear :class:`ConfigError` otherwise)."""
+    """Boxes given as text.
+
+    Parameters
+    ----------
+    text : str
+        ``x1,y1,x2,y2[;x1,y1,x2,y2…]``, px.
+
+    Returns
+    -------
+    list of (x1, y1, x2, y2)
+        Floats, px.
+
+    Raises
+    ------
+    ConfigError
+        Where a part is not four finite numbers with x2 > x1 and y2 > y1, or no box is given.
+    """
     boxes = []
     for part in (p.strip() for p in text.split(";")):
         if not part:
@@ -273,7 +429,29 @@ def given_crowns(spec: str | Path, *, frame_wh: tuple[int, int], cfg: CrownMapCo
     """The user's crowns for a whole video: boxes ``x1,y1,x2,y2[;…]``, a ``crowns.json``
     written by ``windcam estimate`` (its ``crowns``), or the MOT ``detections.txt`` of
     ``windcam detector run`` (voted into a map as detections are, :func:`crown_map`).
-    Boxes are clipped to the frame; one wholly outside it is an error."""
+    Boxes are clipped to the frame; one wholly outside it is an error.
+
+    Parameters
+    ----------
+    spec : str or Path
+        The boxes as text, or a ``.json`` / ``.txt`` / ``.csv`` file.
+    frame_wh : tuple of 2 int
+        The frame's width and height, px.
+    cfg : CrownMapConfig
+        The map's settings (for a detections file).
+    nms_iou, conf_threshold : float
+        As for :func:`crown_map` (for a detections file).
+
+    Returns
+    -------
+    CrownMap
+        Given boxes have confidence 1 and source ``given``.
+
+    Raises
+    ------
+    ConfigError
+        Where the file is missing or unreadable, or a box is not one or lies outside the frame.
+    """
     path = Path(str(spec))
     if path.suffix.lower() in (".json", ".txt", ".csv") or path.is_file():
         if not path.is_file():

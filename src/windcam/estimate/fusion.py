@@ -36,17 +36,54 @@ class Fused:
 
 
 def fused_trees(confidence: np.ndarray, occluded: np.ndarray, *, c_min: float) -> np.ndarray:
-    """Which trees (n,) bool of one segment the fusion reads: those with ``confidence`` (n,)
-    at ``c_min`` or above, less the ``occluded`` (n,) ones (something solid moving in front
-    of them). A segment whose every tree is occluded has no estimate: read through, the
+    """Which trees of one segment the fusion reads.
+
+    Those at ``c_min`` or above, less the occluded ones (something solid moving in front of
+    them). A segment whose every tree is occluded has no estimate: read through, the
     simulator's such segments (a passer-by or a camera bump over the whole view) read 2–5×
     the station, and ``waving_trees.mp4``'s segment with a person walking in reads 75 km/h
-    against 26–35 in the others."""
+    against 26–35 in the others.
+
+    Parameters
+    ----------
+    confidence : ndarray, shape (n,), float
+        Each tree's confidence in [0, 1].
+    occluded : ndarray, shape (n,), bool
+        Whether something solid covers the tree's window in this segment.
+    c_min : float
+        The lowest confidence read (:class:`~windcam.estimate.config.EstimateConfig`'s ``c_min``).
+
+    Returns
+    -------
+    ndarray, shape (n,), bool
+        True for the trees to fuse.
+    """
     return (np.asarray(confidence) >= c_min) & ~np.asarray(occluded, dtype=bool)
 
 
 def fuse(wind_kmh: np.ndarray, confidence: np.ndarray, *, method: Fusion = "weighted") -> Fused:
-    """Fuse per-tree estimates (n,) km/h with their confidences (n,) in (0, 1]."""
+    """Fuse the trees' estimates of one segment into one (seed Algorithm 4.1).
+
+    Parameters
+    ----------
+    wind_kmh : ndarray, shape (n,), float
+        Per-tree estimates, km/h.
+    confidence : ndarray, shape (n,), float
+        Their confidences, each in (0, 1].
+    method : {"weighted", "mean", "max"}, optional
+        The fusion (module docstring). Default ``"weighted"``.
+
+    Returns
+    -------
+    Fused
+        The estimate, its interval (NaN with fewer than two trees) and the number of trees;
+        all NaN and 0 trees for an empty input.
+
+    Raises
+    ------
+    ValueError
+        Where the lengths differ or a confidence is not positive.
+    """
     v = np.asarray(wind_kmh, np.float64).reshape(-1)
     c = np.asarray(confidence, np.float64).reshape(-1)
     if len(v) != len(c):

@@ -42,14 +42,40 @@ __all__ = ["CrownClip", "Crowns", "LiveCrowns", "iter_crown_clips", "iter_estima
 
 
 def uses_crown_map(cfg: EstimateConfig) -> bool:
-    """Whether crowns come from a crown map (crown mode ``map`` and a camera that is not ``moving``)."""
+    """Whether crowns come from a crown map (crown mode ``map`` and a camera that is not ``moving``).
+
+    Parameters
+    ----------
+    cfg : EstimateConfig
+        The estimate's settings.
+
+    Returns
+    -------
+    bool
+    """
     return cfg.crowns.mode == "map" and cfg.camera != "moving"
 
 
 def open_estimate_detector(detector: str | Path, *, backend: str = "auto", cfg: EstimateConfig,
                            surveying: bool | None = None) -> Any:
-    """The estimate's detector: down to the crown map's floor when a map is gathered
-    (``surveying``, default :func:`uses_crown_map`), at ``conf_threshold`` otherwise."""
+    """The estimate's detector: down to the crown map's floor when a map is gathered, at the
+    detector's confidence threshold otherwise.
+
+    Parameters
+    ----------
+    detector : str or Path
+        ``default``, ``vegetation``, or a detector file (:func:`~windcam.detect.open_detector`).
+    backend : str, optional
+        ``auto``, ``yolo``, ``onnx`` or ``vegetation``. Default ``"auto"``.
+    cfg : EstimateConfig
+        The estimate's settings.
+    surveying : bool, optional
+        Whether a crown map is gathered. Default :func:`uses_crown_map`.
+
+    Returns
+    -------
+    Detector
+    """
     surveying = uses_crown_map(cfg) if surveying is None else surveying
     det_cfg = cfg.detect
     if surveying:
@@ -74,6 +100,18 @@ class Crowns:
         return [self.given] if self.given is not None else (self.survey.maps if self.survey is not None else [])
 
     def map_of(self, segment: int) -> CrownMap | None:
+        """The given crowns, or the map of the window that covers segment ``segment``.
+
+        Parameters
+        ----------
+        segment : int
+            A segment's index.
+
+        Returns
+        -------
+        CrownMap or None
+            None for per-segment SORT.
+        """
         if self.given is not None:
             return self.given
         return self.survey.map_of(segment) if self.survey is not None else None
@@ -81,9 +119,30 @@ class Crowns:
 
 def open_crowns(video: str | Path, spec, detector: Any, cfg: EstimateConfig, *, given: str | Path | None = None,
                 frame_wh: tuple[int, int], tick: Callable[[int], None] | None = None) -> Crowns:
-    """The crowns of ``video``: the ``given`` ones (see :func:`~windcam.estimate.crowns.given_crowns`),
-    else a crown map surveyed with ``detector`` (opened by :func:`open_estimate_detector`)
-    when :func:`uses_crown_map`, else none (SORT)."""
+    """The crowns of a video: the given ones, else a crown map surveyed with ``detector``
+    when :func:`uses_crown_map`, else none (SORT).
+
+    Parameters
+    ----------
+    video : str or Path
+        The video file.
+    spec : ClipSpec
+        The segments' sampling (:func:`~windcam.estimate.segments.segment_spec`).
+    detector : Detector
+        Opened by :func:`open_estimate_detector`.
+    cfg : EstimateConfig
+        The estimate's settings.
+    given : str or Path, optional
+        The user's crowns (:func:`~windcam.estimate.crowns.given_crowns`).
+    frame_wh : tuple of 2 int
+        The frame's width and height, px.
+    tick : callable, optional
+        Called with the number of segments surveyed.
+
+    Returns
+    -------
+    Crowns
+    """
     if given is not None:
         return Crowns(given=given_crowns(given, frame_wh=frame_wh, cfg=cfg.crowns, nms_iou=cfg.detect.iou_threshold,
                                          conf_threshold=cfg.detect.conf_threshold))
@@ -95,9 +154,33 @@ def open_crowns(video: str | Path, spec, detector: Any, cfg: EstimateConfig, *, 
 def iter_estimates(video: str | Path, detector: Any, models: dict[str, MotionModel], cfg: EstimateConfig, *,
                    crowns: Crowns, moving: dict[str, MotionModel] | None = None,
                    timer: StageTimer | None = None) -> Iterator[tuple[Segment, dict[str, SegmentEstimate]]]:
-    """Every segment of ``video`` with each model's estimate (same crowns, same windows):
-    from the segment's crown map when the camera is fixed or its window is still,
-    otherwise by SORT over its detections (the survey's where it has them)."""
+    """Every segment of a video with each model's estimate (same crowns, same windows): from
+    the segment's crown map when the camera is fixed or its window is still, otherwise by
+    SORT over its detections (the survey's where it has them).
+
+    Parameters
+    ----------
+    video : str or Path
+        The video file.
+    detector : Detector
+        Opened by :func:`open_estimate_detector`.
+    models : dict of str to MotionModel
+        The models to read every crown with, by name (all sampling alike).
+    cfg : EstimateConfig
+        The estimate's settings.
+    crowns : Crowns
+        From :func:`open_crowns`.
+    moving : dict of str to MotionModel, optional
+        Per model name, the twin for trees seen from a moving camera.
+    timer : StageTimer, optional
+        Accumulates the time of each stage.
+
+    Yields
+    ------
+    segment : Segment
+    estimates : dict of str to SegmentEstimate
+        Per model name.
+    """
     timer = timer or StageTimer()
     first = next(iter(models.values()))
     moving = moving or {}
@@ -120,7 +203,32 @@ def read_segment(seg: Segment, crown_map: CrownMap | None, detector: Any, models
     see :func:`segment_map`), or by SORT over its detections (``known``: those already
     made, e.g. by a survey, per sampled frame) when there is no map; a view too dark or
     without contrast (:func:`~windcam.features.quality.view_problem`) is not read. The one
-    reader ``estimate`` and ``watch`` share."""
+    reader ``estimate`` and ``watch`` share.
+
+    Parameters
+    ----------
+    seg : Segment
+        The segment.
+    crown_map : CrownMap or None
+        The crowns to read (:func:`segment_map`); None for SORT.
+    detector : Detector
+        For SORT's detections.
+    models : dict of str to MotionModel
+        The models, by name.
+    cfg : EstimateConfig
+        The estimate's settings.
+    moving : dict of str to MotionModel, optional
+        Per model name, the twin for trees seen from a moving camera.
+    known : list of Detections or None, optional
+        Detections already made on the sampled frames (None where not made).
+    timer : StageTimer, optional
+        Accumulates the time of each stage.
+
+    Returns
+    -------
+    dict of str to SegmentEstimate
+        Per model name; a segment not read has its ``reason``.
+    """
     from windcam.features.quality import view_problem
 
     timer = timer or StageTimer()
@@ -149,20 +257,67 @@ def read_segment(seg: Segment, crown_map: CrownMap | None, detector: Any, models
 
 def segment_map(crowns: Crowns, index: int, cfg: EstimateConfig) -> CrownMap | None:
     """The crown map segment ``index`` reads: the given crowns, or its window's map when the
-    camera is fixed or the window is still; None when SORT tracks the segment."""
+    camera is fixed or the window is still.
+
+    Parameters
+    ----------
+    crowns : Crowns
+        The video's crowns.
+    index : int
+        The segment's index.
+    cfg : EstimateConfig
+        The estimate's settings.
+
+    Returns
+    -------
+    CrownMap or None
+        None when SORT tracks the segment.
+    """
     return readable_map(crowns.map_of(index), cfg, given=crowns.given is not None)
 
 
 def readable_map(m: CrownMap | None, cfg: EstimateConfig, *, given: bool = False) -> CrownMap | None:
-    """``m`` when a segment is read from it (given crowns; a fixed camera; a still window),
-    else None (SORT tracks the segment)."""
+    """A map when a segment is read from it (given crowns; a fixed camera; a still window).
+
+    Parameters
+    ----------
+    m : CrownMap or None
+        The window's map.
+    cfg : EstimateConfig
+        The estimate's settings.
+    given : bool, optional
+        Whether ``m`` holds the user's crowns. Default False.
+
+    Returns
+    -------
+    CrownMap or None
+        ``m``, or None where SORT tracks the segment.
+    """
     return m if m is not None and (given or m.still or cfg.camera == "fixed") else None
 
 
 def segment_crowns(seg: Segment, detector: Any, crowns: Crowns,
                    cfg: EstimateConfig) -> tuple[list[TreeTrack], list[str]]:
-    """The crowns the estimate reads in one segment and each one's camera (``fixed`` for a
-    map's): the map's, or SORT's tracks kept through ``keep_share`` that stay in view."""
+    """The crowns the estimate reads in one segment: the map's, or SORT's tracks kept through
+    ``keep_share`` that stay in view.
+
+    Parameters
+    ----------
+    seg : Segment
+        The segment.
+    detector : Detector
+        For SORT's detections.
+    crowns : Crowns
+        The video's crowns.
+    cfg : EstimateConfig
+        The estimate's settings.
+
+    Returns
+    -------
+    tracks : list of TreeTrack
+    cameras : list of str
+        Each track's camera, ``fixed`` or ``moving`` (``fixed`` for a map's).
+    """
     m = segment_map(crowns, seg.index, cfg)
     if m is not None:
         tracks = m.tracks(len(seg.grey))
@@ -191,8 +346,26 @@ class CrownClip:
 
 def iter_crown_clips(video: str | Path, detector: Any, spec: Any, cfg: EstimateConfig, *,
                      crowns: Crowns) -> Iterator[CrownClip]:
-    """Every crown of every segment of ``video`` (``spec`` as from
-    :func:`~windcam.estimate.segments.segment_spec`) that the estimate would read."""
+    """Every crown of every segment of a video that the estimate would read, cut as it cuts
+    them (``windcam dataset build``'s per-crown route).
+
+    Parameters
+    ----------
+    video : str or Path
+        The video file.
+    detector : Detector
+        Opened by :func:`open_estimate_detector`.
+    spec : ClipSpec
+        The segments' sampling (:func:`~windcam.estimate.segments.segment_spec`).
+    cfg : EstimateConfig
+        The estimate's settings.
+    crowns : Crowns
+        From :func:`open_crowns`.
+
+    Yields
+    ------
+    CrownClip
+    """
     for seg in iter_segments(video, spec):
         tracks, cams = segment_crowns(seg, detector, crowns, cfg)
         for track, cam in zip(tracks, cams, strict=True):
@@ -205,7 +378,24 @@ def sort_detections(detector: Any, seg: Segment, known: list[Detections | None] 
     """A segment's detections at ``conf_threshold`` for SORT: the floor detections already
     made (``known``, per sampled frame, None where not made: a survey's), which hold the
     same boxes above the threshold as NMS never lets a weaker box suppress a stronger one,
-    and the detector's on the other frames."""
+    and the detector's on the other frames.
+
+    Parameters
+    ----------
+    detector : Detector
+        At the estimate's confidence threshold or below.
+    seg : Segment
+        The segment.
+    known : list of Detections or None, or None
+        Detections already made per sampled frame (None where not made); None: none made.
+    cfg : EstimateConfig
+        The estimate's settings.
+
+    Returns
+    -------
+    list of Detections
+        One per sampled frame, at or above the confidence threshold.
+    """
     if known is None:
         return detect_segment(detector, seg, cfg.detect_every)
     missing = [k for k, d in enumerate(known) if d is None]
@@ -239,7 +429,20 @@ class LiveCrowns:
             self.survey = LiveSurvey(self.spec, self.cfg)
 
     def add(self, seg: Segment) -> tuple[CrownMap | None, list[Detections | None] | None]:
-        """The map segment ``seg`` reads (None: SORT) and the detections made on its frames."""
+        """Take the stream's next segment.
+
+        Parameters
+        ----------
+        seg : Segment
+            The segment.
+
+        Returns
+        -------
+        crown_map : CrownMap or None
+            The map ``seg`` reads; None for SORT.
+        detections : list of Detections or None, or None
+            The detections made on its sampled frames, if any.
+        """
         self.changed = False
         if self._given_spec is not None:
             if self.given is None or self.given.frame_wh != seg.frame_wh:
@@ -256,7 +459,18 @@ class LiveCrowns:
         return readable_map(m, self.cfg), known
 
     def png(self, seg: Segment) -> bytes | None:
-        """The current crowns drawn on the segment's first frame, as PNG bytes."""
+        """The current crowns drawn on a segment's first frame.
+
+        Parameters
+        ----------
+        seg : Segment
+            The segment.
+
+        Returns
+        -------
+        bytes or None
+            A PNG; None before any crown map.
+        """
         from windcam.estimate.report import draw_crown_image
 
         m = self.given or self.current

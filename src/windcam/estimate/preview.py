@@ -20,8 +20,23 @@ __all__ = ["PreviewWriter", "draw_segment_frame"]
 
 
 def draw_segment_frame(seg: Segment, est: SegmentEstimate, k: int) -> np.ndarray:
-    """Sampled frame ``k`` of a segment (BGR copy) with every tree's window, id, confidence
-    and km/h (green when fused, grey when below c_min) and the fused value in a banner."""
+    """A sampled frame of a segment with every tree's window, id, confidence and km/h (green
+    when fused, grey when not) and the fused value in a banner.
+
+    Parameters
+    ----------
+    seg : Segment
+        The segment.
+    est : SegmentEstimate
+        Its estimate (windows per tree and sampled frame).
+    k : int
+        The sampled frame, 0 … n_frames − 1.
+
+    Returns
+    -------
+    ndarray, shape (H, W, 3), uint8
+        A BGR copy of the frame, drawn on.
+    """
     img = seg.bgr[k].copy()
     h, w = img.shape[:2]
     thick = max(1, round(h / 360))
@@ -77,6 +92,15 @@ class PreviewWriter:
                 self._error = exc
 
     def put(self, seg: Segment, est: SegmentEstimate) -> None:
+        """Queue a segment's frames (blocks while ``depth`` segments wait).
+
+        Parameters
+        ----------
+        seg : Segment
+            The segment.
+        est : SegmentEstimate
+            Its estimate.
+        """
         if self._error is not None:
             self._raise()
         self._queue.put((seg, est))
@@ -87,6 +111,13 @@ class PreviewWriter:
         raise self._error
 
     def close(self) -> Path:
+        """Drain the queue and finish the file; re-raise an error of the writing thread.
+
+        Returns
+        -------
+        Path
+            The finished ``annotated.mp4``.
+        """
         self._queue.put(None)
         self._thread.join()
         if self._error is not None:

@@ -18,9 +18,26 @@ __all__ = ["draw_crown_map", "plot_series", "render_estimate_report"]
 
 def draw_crown_map(frame_bgr: np.ndarray, crowns: list[dict], path: Path, *, c_min: float = 0.0,
                    width_px: tuple[int, int] = (480, 960)) -> Path:
-    """The crowns read (``crowns.json`` entries: ``crown_id``, ``xyxy``, ``confidence``) drawn
-    on a frame (BGR uint8): green, grey below ``c_min``; saved as a PNG scaled into
-    ``width_px`` (min, max)."""
+    """The crowns read drawn on a frame (green; grey below ``c_min``), saved as a PNG.
+
+    Parameters
+    ----------
+    frame_bgr : ndarray, shape (H, W, 3), uint8
+        The frame.
+    crowns : list of dict
+        ``crowns.json`` entries: ``crown_id``, ``xyxy`` (px), ``confidence``.
+    path : Path
+        The PNG to write (atomically).
+    c_min : float, optional
+        Crowns below it are drawn grey. Default 0.
+    width_px : tuple of 2 int, optional
+        The picture's width is scaled into (min, max), px. Default (480, 960).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     from windcam.io import write_bytes_atomic
 
     return write_bytes_atomic(path, draw_crown_image(frame_bgr, crowns, c_min=c_min, width_px=width_px))
@@ -28,7 +45,24 @@ def draw_crown_map(frame_bgr: np.ndarray, crowns: list[dict], path: Path, *, c_m
 
 def draw_crown_image(frame_bgr: np.ndarray, crowns: list[dict], *, c_min: float = 0.0,
                      width_px: tuple[int, int] = (480, 960)) -> bytes:
-    """:func:`draw_crown_map`'s picture as PNG bytes (the live page of ``windcam watch``)."""
+    """:func:`draw_crown_map`'s picture as PNG bytes (the live page of ``windcam watch``).
+
+    Parameters
+    ----------
+    frame_bgr : ndarray, shape (H, W, 3), uint8
+        The frame.
+    crowns : list of dict
+        ``crowns.json`` entries: ``crown_id``, ``xyxy`` (px), ``confidence``.
+    c_min : float, optional
+        Crowns below it are drawn grey. Default 0.
+    width_px : tuple of 2 int, optional
+        The picture's width is scaled into (min, max), px. Default (480, 960).
+
+    Returns
+    -------
+    bytes
+        The PNG.
+    """
     import cv2
 
     w = frame_bgr.shape[1]
@@ -53,7 +87,25 @@ def draw_crown_image(frame_bgr: np.ndarray, crowns: list[dict], *, c_min: float 
 
 
 def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, title: str) -> Path:
-    """The fused series with its interval, each tree's estimate, and the station if present."""
+    """The fused series with its interval, each tree's estimate, and the station if present.
+
+    Parameters
+    ----------
+    segments : DataFrame
+        ``segments.csv``'s rows (``segment``, ``t_start_s``, ``clip_s``, ``wind_kmh``, ``lo_kmh``,
+        ``hi_kmh``, and ``station_wind_kmh`` with a station).
+    trees : DataFrame
+        ``trees.csv``'s rows (``segment``, ``wind_kmh``, ``used``).
+    path : Path
+        The PNG to write.
+    title : str
+        The plot's title.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(10, 3.8), constrained_layout=True)
     t = segments["t_start_s"].to_numpy() + segments["clip_s"].to_numpy() / 2
@@ -90,7 +142,24 @@ def _calibration_line(meta: dict[str, Any]) -> str:
 
 def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures: list[Path],
                            metrics: dict[str, Any] | None) -> str:
-    """HTML text: what ran, a summary table, the metrics against the station, the figures."""
+    """``report.html``: what ran, a summary table, the metrics against the station, the figures.
+
+    Parameters
+    ----------
+    meta : dict
+        The run's description (``estimate.json``'s ``meta``).
+    segments : DataFrame
+        ``segments.csv``'s rows.
+    figures : list of Path
+        PNGs to embed, in order.
+    metrics : dict or None
+        Scores against the station (:func:`~windcam.evaluate.station.score_against_station`), if any.
+
+    Returns
+    -------
+    str
+        A self-contained HTML page.
+    """
     n = len(segments)
     have = int((segments["n_trees"] > 0).sum())
     reasons = segments.loc[segments["n_trees"] == 0, "reason"].value_counts()

@@ -51,8 +51,25 @@ class MotionModel:
     calibration: Any = None
 
     def calibrated(self, calibration: Any, source: str | Path) -> MotionModel:
-        """This model with ``calibration`` applied to its readings, once it is checked to
-        be this model's (:func:`windcam.models.checkpoint.header_digest`)."""
+        """This model with a site calibration applied to its readings, once it is checked to
+        be this model's (:func:`windcam.models.checkpoint.header_digest`).
+
+        Parameters
+        ----------
+        calibration : Calibration
+            A fitted :class:`~windcam.calibrate.Calibration`.
+        source : str or Path
+            Where it was read from (named in the error).
+
+        Returns
+        -------
+        MotionModel
+
+        Raises
+        ------
+        CalibrationError
+            Where it was fitted to another model's readings.
+        """
         from windcam.errors import CalibrationError
         from windcam.models.checkpoint import header_digest
 
@@ -65,10 +82,35 @@ class MotionModel:
 
     @classmethod
     def of(cls, net: Any, path: Path | None = None) -> MotionModel:
+        """A model from an opened backend, with its header's normalisation and segment spec.
+
+        Parameters
+        ----------
+        net : Backend
+            An opened model (:func:`~windcam.models.backend.open_backend`).
+        path : Path, optional
+            The file it came from.
+
+        Returns
+        -------
+        MotionModel
+        """
         return cls(net, Norm.from_dict(net.header["norm"]), segment_spec(ClipSpec(**net.header["clip"])), path)
 
     def check_twin(self, moving: MotionModel) -> None:
-        """A moving-camera twin must cut the segments this model cuts (its crop and size may differ)."""
+        """Check that a moving-camera twin cuts the segments this model cuts (its crop and
+        size may differ).
+
+        Parameters
+        ----------
+        moving : MotionModel
+            The twin.
+
+        Raises
+        ------
+        CheckpointError
+            Where it samples the segment differently.
+        """
         if not self.spec.same_sampling(moving.spec):
             raise CheckpointError(f"{moving.path} samples {moving.spec.n_frames} frames over {moving.spec.clip_s} "
                                   f"s, {self.path} {self.spec.n_frames} over {self.spec.clip_s} s; the "
@@ -76,8 +118,27 @@ class MotionModel:
 
 
 def open_motion_model(spec: str | Path, *, threads: int, backend: str = "auto") -> MotionModel:
-    """A shipped name (``default``, ``default-grey``, ``default-moving``) or a regression
-    checkpoint / ONNX path on ``backend`` (see :func:`windcam.models.shipped.resolve_motion_model`)."""
+    """Open a motion model for the estimate.
+
+    Parameters
+    ----------
+    spec : str or Path
+        A shipped name (``default``, ``default-grey``, ``default-moving``) or a regression
+        checkpoint / ONNX file (:func:`windcam.models.shipped.resolve_motion_model`).
+    threads : int
+        Inference threads.
+    backend : {"auto", "torch", "onnx"}, optional
+        Default ``"auto"``.
+
+    Returns
+    -------
+    MotionModel
+
+    Raises
+    ------
+    CheckpointError
+        Where it is not a regression model.
+    """
     from windcam.models.backend import open_backend
     from windcam.models.shipped import resolve_motion_model
 
@@ -119,7 +180,22 @@ class SegmentEstimate:
 
 
 def detect_segment(detector: Any, seg: Segment, every: int = 1) -> list[Detections]:
-    """Detections on each sampled frame (on every ``every``-th one, reused in between)."""
+    """Detections on each sampled frame (on every ``every``-th one, reused in between).
+
+    Parameters
+    ----------
+    detector : Detector
+        An opened detector.
+    seg : Segment
+        The segment.
+    every : int, optional
+        Detect on every ``every``-th sampled frame. Default 1.
+
+    Returns
+    -------
+    list of Detections
+        One per sampled frame.
+    """
     if every <= 1:
         return detector.detect(seg.bgr)
     found = detector.detect(seg.bgr[::every])
@@ -137,9 +213,26 @@ def _camera(track: TreeTrack, cfg: EstimateConfig) -> str:
 
 def readable_tracks(tracks: list[TreeTrack], instants_s: np.ndarray, frame_wh: tuple[int, int],
                     cfg: EstimateConfig) -> tuple[list[TreeTrack], list[str]]:
-    """The kept tracks a motion model reads and each one's camera (``fixed`` / ``moving``):
-    all but the moving-camera crowns whose window centre leaves the frame within the
-    segment (:func:`windcam.estimate.windows.centre_in_view`)."""
+    """The kept tracks a motion model reads: all but the moving-camera crowns whose window
+    centre leaves the frame within the segment (:func:`windcam.estimate.windows.centre_in_view`).
+
+    Parameters
+    ----------
+    tracks : list of TreeTrack
+        The segment's kept tracks.
+    instants_s : ndarray, shape (n,), float
+        The segment's sampled instants, s.
+    frame_wh : tuple of 2 int
+        The frame's width and height, px.
+    cfg : EstimateConfig
+        The estimate's settings (``camera``, ``drift_frac``, ``fit_order``).
+
+    Returns
+    -------
+    tracks : list of TreeTrack
+    cameras : list of str
+        Each track's camera, ``fixed`` or ``moving``.
+    """
     out, cams = [], []
     for t in tracks:
         cam = _camera(t, cfg)
@@ -170,11 +263,33 @@ class StageTimer:
 
 def tree_frames(grey: list[np.ndarray], t_s: np.ndarray, xyxy: np.ndarray, instants_s: np.ndarray, *,
                 spec: ClipSpec, camera: str, order: int) -> tuple[np.ndarray, np.ndarray]:
-    """One tree's crops (n, S, S[, c]) of the frames ``grey`` (n luma or colour images,
-    taken at ``instants_s``) and its integer windows (n, 4), for a track seen at ``t_s`` with boxes ``xyxy``: the
-    fixed camera's clipped box (as the tripod training crops), the moving camera's
-    sub-pixel path that keeps its size past the frame's edge (see
-    :mod:`windcam.estimate.windows`)."""
+    """One tree's crops of a segment's frames: the fixed camera's clipped box (as the tripod
+    training crops), the moving camera's sub-pixel path that keeps its size past the frame's
+    edge (see :mod:`windcam.estimate.windows`).
+
+    Parameters
+    ----------
+    grey : list of ndarray, each shape (H, W) or (H, W, c), uint8
+        The sampled frames, luma or colour, taken at ``instants_s``.
+    t_s : ndarray, shape (k,), float
+        When the track was seen, s.
+    xyxy : ndarray, shape (k, 4), float
+        Its boxes then, px.
+    instants_s : ndarray, shape (n,), float
+        The frames' instants, s.
+    spec : ClipSpec
+        The model's crop margin and output size S.
+    camera : {"fixed", "moving"}
+        How the window follows the crown.
+    order : int
+        Polynomial order of the moving camera's fit.
+
+    Returns
+    -------
+    crops : ndarray, shape (n, S, S) or (n, S, S, c), uint8
+    windows : ndarray, shape (n, 4), int
+        The integer windows, px.
+    """
     wh = (grey[0].shape[1], grey[0].shape[0])
     centre, size = window_path(t_s, xyxy, instants_s, frame_wh=wh, camera=camera, order=order)  # type: ignore[arg-type]
     windows = padded_boxes(centre, size, spec.crop_margin, wh)
@@ -187,10 +302,30 @@ def tree_frames(grey: list[np.ndarray], t_s: np.ndarray, xyxy: np.ndarray, insta
 
 def tree_crops(seg: Segment, track: TreeTrack, *, spec: ClipSpec, camera: str,
                order: int) -> tuple[np.ndarray, np.ndarray, float]:
-    """One tree's luma crops (n, S, S) uint8 in a segment, its windows (n, 4) — the crown's
-    box padded by ``spec.crop_margin`` (as the training crops were) — and the share of the
-    window a passer-by covers (:func:`windcam.features.quality.occluder_share`): what the
-    estimate reads and what ``dataset build`` with ``crowns: detect`` stores."""
+    """One tree's luma crops in a segment: what the estimate reads and what ``dataset build``
+    with ``crowns: detect`` stores.
+
+    Parameters
+    ----------
+    seg : Segment
+        The segment.
+    track : TreeTrack
+        The crown.
+    spec : ClipSpec
+        The model's crop margin and output size S.
+    camera : {"fixed", "moving"}
+        How the window follows the crown.
+    order : int
+        Polynomial order of the moving camera's fit.
+
+    Returns
+    -------
+    crops : ndarray, shape (n, S, S), uint8
+    windows : ndarray, shape (n, 4), int
+        The crown's box padded by ``spec.crop_margin`` (as the training crops were), px.
+    occluder_share : float
+        The share of the window a passer-by covers (:func:`windcam.features.quality.occluder_share`).
+    """
     frames, windows = tree_frames(seg.grey, seg.instants_s[track.frames], track.xyxy, seg.instants_s,
                                   spec=spec, camera=camera, order=order)
     return frames, windows, occluder_share(frames if frames.ndim == 3 else frames[..., 0])
@@ -198,8 +333,32 @@ def tree_crops(seg: Segment, track: TreeTrack, *, spec: ClipSpec, camera: str,
 
 def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, camera: str,
                order: int, timer: StageTimer | None = None) -> tuple[np.ndarray, np.ndarray, float]:
-    """The motion model's input for one tree (C, S, S) float32 from :func:`tree_crops`, with
-    its windows and occluder share."""
+    """The motion model's input for one tree, from :func:`tree_crops`.
+
+    Parameters
+    ----------
+    seg : Segment
+        The segment.
+    track : TreeTrack
+        The crown.
+    spec : ClipSpec
+        The model's crop margin and output size S.
+    norm : Norm
+        The model's normalisation (and flow channel).
+    camera : {"fixed", "moving"}
+        How the window follows the crown.
+    order : int
+        Polynomial order of the moving camera's fit.
+    timer : StageTimer, optional
+        Accumulates the ``crop`` and ``flow`` stages.
+
+    Returns
+    -------
+    input : ndarray, shape (C, S, S), float32
+        z-scored frames, the flow channel last where the model has one.
+    windows : ndarray, shape (n, 4), int
+    occluder_share : float
+    """
     timer = timer or StageTimer()
     with timer("crop"):
         frames, windows, occ = tree_crops(seg, track, spec=spec, camera=camera, order=order)
@@ -213,7 +372,34 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
     """Fuse the trees of one segment tracked by SORT (detections given, one per sampled
     frame); ``moving``, when given, reads the trees whose window follows a moving camera
     (with its own crop margin, size and norm; it must sample the segment as ``spec`` does,
-    see :meth:`MotionModel.check_twin`, which callers run once)."""
+    see :meth:`MotionModel.check_twin`, which callers run once).
+
+    Parameters
+    ----------
+    seg : Segment
+        The segment.
+    dets : list of Detections
+        One per sampled frame.
+    model : Backend
+        The motion model's backend.
+    spec : ClipSpec
+        Its sampling, crop and size.
+    norm : Norm
+        Its normalisation.
+    cfg : EstimateConfig
+        The estimate's settings.
+    moving : MotionModel, optional
+        The twin for trees seen from a moving camera.
+    timer : StageTimer, optional
+        Accumulates the time of each stage.
+    calibration : Calibration, optional
+        The site's map of the model's readings to its station.
+
+    Returns
+    -------
+    SegmentEstimate
+        With its ``reason`` where no crown is tracked through the segment.
+    """
     timer = timer or StageTimer()
     end = seg.start_s + spec.clip_s
     if not any(len(d) for d in dets):
@@ -245,7 +431,37 @@ def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: 
     left out of the fusion, as a SORT track would have broken there
     (:func:`~windcam.estimate.fusion.fused_trees`). ``calibration`` (a
     :class:`~windcam.calibrate.Calibration`) maps the model's readings to the site's station
-    before fusion (not the moving-camera twin's)."""
+    before fusion (not the moving-camera twin's).
+
+    Parameters
+    ----------
+    seg : Segment
+        The segment.
+    tracks : list of TreeTrack
+        The crowns to read.
+    model : Backend
+        The motion model's backend.
+    spec : ClipSpec
+        Its sampling, crop and size.
+    norm : Norm
+        Its normalisation.
+    cfg : EstimateConfig
+        The estimate's settings.
+    moving : MotionModel, optional
+        The twin for trees seen from a moving camera.
+    timer : StageTimer, optional
+        Accumulates the time of each stage.
+    calibration : Calibration, optional
+        The site's map of the model's readings to its station.
+    camera : {"fixed", "moving"}, optional
+        Every track's camera; by default ``cfg.camera`` decides per track.
+    max_occlusion : float, optional
+        The largest share of a window a passer-by may cover for the tree to be fused. Default 1.
+
+    Returns
+    -------
+    SegmentEstimate
+    """
     timer = timer or StageTimer()
     end = seg.start_s + spec.clip_s
     if not tracks:
@@ -304,7 +520,20 @@ def _read(readers: tuple[MotionModel, MotionModel], twin: np.ndarray, inputs: li
 
 
 def check_motion_model(header: dict[str, Any], path: str | Path) -> None:
-    """The estimate needs a regression model (km/h) on luma clips."""
+    """Check that a model suits the estimate: a regression model (km/h) on luma clips.
+
+    Parameters
+    ----------
+    header : dict
+        The model's header.
+    path : str or Path
+        Its file (named in the error).
+
+    Raises
+    ------
+    CheckpointError
+        Where its task is not regression.
+    """
     if header.get("task") != "regression":
         raise CheckpointError(f"{path}: estimate needs a regression model (km/h), this one is "
                               f"{header.get('task')!r}; train motion-cnn with task: regression")

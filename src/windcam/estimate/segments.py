@@ -66,24 +66,72 @@ class TreeTrack:
 
 
 def segment_spec(spec: ClipSpec) -> ClipSpec:
-    """The model's clip spec with disjoint windows (stride = clip length)."""
+    """The model's clip spec with disjoint windows.
+
+    Parameters
+    ----------
+    spec : ClipSpec
+        The motion model's sampling.
+
+    Returns
+    -------
+    ClipSpec
+        The same with ``stride_s`` set to ``clip_s``.
+    """
     return spec.model_copy(update={"stride_s": spec.clip_s})
 
 
 def frame_images(frame: av.VideoFrame):  # -> Callable[[], tuple[np.ndarray, np.ndarray]]
     """What a segment keeps of a sampled frame, made only if some segment samples it
-    (:meth:`~windcam.clips.windows.ClipAssembler.push`): its BGR image and its luma."""
+    (:meth:`~windcam.clips.windows.ClipAssembler.push`): its BGR image and its luma.
+
+    Parameters
+    ----------
+    frame : av.VideoFrame
+        A decoded frame.
+
+    Returns
+    -------
+    callable
+        A function of no argument returning ``(bgr, luma)``: ndarray (H, W, 3) and (H, W), uint8.
+    """
     return lambda: (frame.to_ndarray(format="bgr24"), luma(frame))
 
 
 def segment_of(window, asm: ClipAssembler) -> Segment:
-    """The :class:`Segment` of a completed window of ``asm`` (fed :func:`frame_images`)."""
+    """The :class:`Segment` of a completed window of ``asm``.
+
+    Parameters
+    ----------
+    window : ClipWindow
+        A window ``asm`` completed, its images made by :func:`frame_images`.
+    asm : ClipAssembler
+        The assembler that made it (it holds the stream's first timestamp).
+
+    Returns
+    -------
+    Segment
+    """
     return Segment(window.index, window.start_s, window.instants_s, [im[0] for im in window.images],
                    [im[1] for im in window.images], float(asm.first_pts or 0.0))
 
 
 def iter_segments(video: str | Path, spec: ClipSpec, *, threads: int = 0) -> Iterator[Segment]:
-    """Every complete segment of ``video`` (``spec`` as from :func:`segment_spec`), in order."""
+    """Every complete segment of ``video``, in order.
+
+    Parameters
+    ----------
+    video : str or Path
+        The video file.
+    spec : ClipSpec
+        The segments' sampling (as from :func:`segment_spec`).
+    threads : int, optional
+        Decoder threads (0: FFmpeg's choice). Default 0.
+
+    Yields
+    ------
+    Segment
+    """
     asm = ClipAssembler(spec)
     for pts, frame in iter_frames(video, threads=threads, prefetch=8):
         for w in asm.push(pts, frame_images(frame)):
@@ -93,8 +141,20 @@ def iter_segments(video: str | Path, spec: ClipSpec, *, threads: int = 0) -> Ite
 
 
 def track_segment(dets: list[Detections], cfg: SortConfig | None = None) -> list[TreeTrack]:
-    """SORT over a segment's sampled frames (a fresh tracker per segment); every track it
-    reports, with the frames it was reported on."""
+    """SORT over a segment's sampled frames (a fresh tracker per segment).
+
+    Parameters
+    ----------
+    dets : list of Detections
+        One per sampled frame, in order.
+    cfg : SortConfig, optional
+        SORT's settings. Default: :class:`~windcam.track.config.SortConfig`'s.
+
+    Returns
+    -------
+    list of TreeTrack
+        Every track SORT reports, with the frames it was reported on.
+    """
     cfg = cfg or SortConfig()
     tracker = Sort(max_age=cfg.max_age, min_hits=cfg.min_hits, iou_threshold=cfg.iou_threshold)
     seen: dict[int, tuple[list[int], list[np.ndarray], list[float]]] = {}
@@ -111,5 +171,20 @@ def track_segment(dets: list[Detections], cfg: SortConfig | None = None) -> list
 
 def kept_tracks(dets: list[Detections], cfg: SortConfig | None = None, *, keep_share: float) -> list[TreeTrack]:
     """The tracks of :func:`track_segment` reported on at least ``keep_share`` of the
-    segment's sampled frames (one :class:`Detections` per frame in ``dets``)."""
+    segment's sampled frames.
+
+    Parameters
+    ----------
+    dets : list of Detections
+        One per sampled frame, in order.
+    cfg : SortConfig, optional
+        SORT's settings. Default: :class:`~windcam.track.config.SortConfig`'s.
+    keep_share : float
+        Share of the frames a track must be reported on, in [0, 1]
+        (:class:`~windcam.estimate.config.EstimateConfig`'s ``track_share``).
+
+    Returns
+    -------
+    list of TreeTrack
+    """
     return [t for t in track_segment(dets, cfg) if len(t.frames) >= keep_share * len(dets)]

@@ -37,12 +37,41 @@ class Survey:
     first_frames: list[np.ndarray] = field(default_factory=list)
 
     def map_of(self, segment: int) -> CrownMap | None:
+        """The crown map that covers segment number ``segment``.
+
+        Parameters
+        ----------
+        segment : int
+            A segment's index.
+
+        Returns
+        -------
+        CrownMap or None
+            None where no window covers it.
+        """
         return next((m for m in self.maps if m.covers(segment)), None)
 
 
 def survey_segment(seg: Segment, detector, every: int) -> tuple[list[Detections | None], list[np.ndarray]]:
-    """Detections (down to the detector's floor) on every ``every``-th sampled frame of
-    ``seg`` (None on the others) and those frames' thumbnails."""
+    """Detections (down to the detector's floor) on every ``every``-th sampled frame of a
+    segment, and those frames' thumbnails.
+
+    Parameters
+    ----------
+    seg : Segment
+        The segment.
+    detector : Detector
+        Opened at the survey's confidence floor.
+    every : int
+        Survey every ``every``-th sampled frame (≥ 1).
+
+    Returns
+    -------
+    detections : list of Detections or None, length n_frames
+        None on the frames not surveyed.
+    thumbnails : list of ndarray
+        The surveyed frames' thumbnails (:func:`~windcam.estimate.crowns.thumbnail`).
+    """
     picks = list(range(0, len(seg.bgr), every))
     found = detector.detect([seg.bgr[k] for k in picks])
     per_frame: list[Detections | None] = [None] * len(seg.bgr)
@@ -53,8 +82,26 @@ def survey_segment(seg: Segment, detector, every: int) -> tuple[list[Detections 
 
 def survey_video(video: str | Path, spec: ClipSpec, detector, cfg: EstimateConfig,
                  tick: Callable[[int], None] | None = None) -> Survey:
-    """Gather the crown maps of ``video`` (``spec``: the segments' spec) with ``detector``
-    (opened at ``cfg.crowns.floor``); ``tick(done)`` after each segment."""
+    """Gather the crown maps of a video: the estimate's first pass.
+
+    Parameters
+    ----------
+    video : str or Path
+        The video file.
+    spec : ClipSpec
+        The segments' sampling (:func:`~windcam.estimate.segments.segment_spec`).
+    detector : Detector
+        Opened at ``cfg.crowns.floor``.
+    cfg : EstimateConfig
+        The estimate's settings (its ``crowns`` and ``detect`` sections).
+    tick : callable, optional
+        Called with the number of segments done after each one.
+
+    Returns
+    -------
+    Survey
+        No map for a video without a complete segment.
+    """
     every = cfg.crowns.survey_every
     detections: dict[int, list[Detections | None]] = {}
     thumbs: list[np.ndarray] = []
@@ -104,8 +151,23 @@ class LiveSurvey:
         self._next_id = 1
 
     def add(self, seg: Segment, detector) -> tuple[CrownMap, list[Detections | None]]:
-        """The map ``seg`` reads (its window: the segments since the last change of view,
-        at most ``per_window``, ``seg`` included) and ``seg``'s detections."""
+        """Survey one more segment of the stream.
+
+        Parameters
+        ----------
+        seg : Segment
+            The stream's next segment.
+        detector : Detector
+            Opened at the survey's confidence floor.
+
+        Returns
+        -------
+        crown_map : CrownMap
+            The map ``seg`` reads: of its window (the segments since the last change of
+            view, at most ``per_window``, ``seg`` included).
+        detections : list of Detections or None
+            ``seg``'s detections per sampled frame (None where not surveyed).
+        """
         per_frame, thumbs = survey_segment(seg, detector, self.cfg.crowns.survey_every)
         cuts = view_cuts([t for t in (self._last_thumb, *thumbs) if t is not None], min_corr=self.cfg.crowns.cut_corr)
         before = self._last_thumb is not None and bool(cuts[:1].any())

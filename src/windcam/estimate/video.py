@@ -92,6 +92,48 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     at the same time is refused, and so is a folder holding an earlier run's outputs
     (:data:`ESTIMATE_OUTPUTS`) unless ``overwrite``; the outputs appear together at the end,
     and a failed run leaves none.
+
+    Parameters
+    ----------
+    video : str or Path
+        The video file.
+    out : str or Path
+        The output folder (``segments.csv``, ``trees.csv``, ``crowns.json``, ``estimate.json``,
+        ``report.html``, plots, ``annotated.mp4``).
+    model, moving_model : str or Path, optional
+        The motion model (default ``"default"``) and the moving-camera twin (none by default).
+    detector : str or Path, optional
+        ``default``, ``vegetation`` or a detector file. Default ``"default"``.
+    detector_backend, backend : str, optional
+        The detector's and the motion model's backends. Default ``"auto"``.
+    cfg : EstimateConfig, optional
+        The estimate's settings. Default: :class:`~windcam.estimate.config.EstimateConfig`'s.
+    crowns : str or Path, optional
+        The user's crowns, read in every segment.
+    start_utc : str, optional
+        The video's UTC start (ISO 8601); else from its sidecar or name, if any.
+    annotate : bool, optional
+        Write ``annotated.mp4``. Default True.
+    station : list of str, optional
+        Station files to score the segments against.
+    lst_offset_h : float, optional
+        The station's Local Standard Time offset, h, where its files do not say.
+    calibration : str or Path, optional
+        A ``windcam calibrate`` file fitted to ``model``.
+    overwrite : bool, optional
+        Replace an earlier run's outputs in ``out``. Default False.
+    progress : Progress, optional
+        Called with each stage's progress.
+
+    Returns
+    -------
+    EstimateResult
+        What was written, with the run's summary.
+
+    Raises
+    ------
+    VideoError, CheckpointError, DetectorError, StationDataError, ConfigError, CalibrationError
+        One clear message each, before any output is written where it can be known then.
     """
     from windcam.io import check_out_folder
 
@@ -277,8 +319,28 @@ def estimate_videos(videos: list[str | Path], out: str | Path, *, workers: int |
                     **kwargs: Any) -> list[EstimateResult]:
     """:func:`estimate_video` on each video: one video writes into ``out``, several into
     ``out/<video stem>``; with ``workers`` (a local Dask cluster) or ``scheduler`` (an
-    address) one task per video. ``progress`` gets each finished video (and, in this
-    process, each segment)."""
+    address) one task per video.
+
+    Parameters
+    ----------
+    videos : list of str or Path
+        The video files (distinct file names).
+    out : str or Path
+        The output folder.
+    workers : int, optional
+        Run on a local Dask cluster of this many workers.
+    scheduler : str, optional
+        Run on the Dask scheduler at this address.
+    progress : Progress, optional
+        Gets each finished video (and, in this process, each segment).
+    **kwargs
+        :func:`estimate_video`'s keyword arguments.
+
+    Returns
+    -------
+    list of EstimateResult
+        In the order of ``videos``.
+    """
     from windcam._dask import dask_client
     from windcam.errors import WindcamError
     from windcam.io import check_out_folder
@@ -304,7 +366,18 @@ def estimate_videos(videos: list[str | Path], out: str | Path, *, workers: int |
 
 
 def moving_share(trees: pd.DataFrame) -> float:
-    """Share of the trees read (``trees.csv`` rows) whose window followed a moving camera."""
+    """Share of the trees read whose window followed a moving camera.
+
+    Parameters
+    ----------
+    trees : DataFrame
+        ``trees.csv``'s rows (its ``camera`` column).
+
+    Returns
+    -------
+    float
+        In [0, 1]; 0 for no tree.
+    """
     return float((trees["camera"] == "moving").mean()) if len(trees) else 0.0
 
 

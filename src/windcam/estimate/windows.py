@@ -31,16 +31,43 @@ Camera = Literal["fixed", "moving"]
 
 
 def inside_frame(xyxy: np.ndarray, frame_wh: tuple[int, int], *, tol_px: float = 1.0) -> np.ndarray:
-    """(k,) bool: the box keeps more than ``tol_px`` from every edge of the frame."""
+    """Whether each box keeps clear of the frame's edges.
+
+    Parameters
+    ----------
+    xyxy : ndarray, shape (k, 4), float
+        Boxes ``x1, y1, x2, y2``, px.
+    frame_wh : tuple of 2 int
+        The frame's width and height, px.
+    tol_px : float, optional
+        How far inside every edge a box must stay, px. Default 1.
+
+    Returns
+    -------
+    ndarray, shape (k,), bool
+        True where the box is more than ``tol_px`` from every edge.
+    """
     b = np.asarray(xyxy, np.float64).reshape(-1, 4)
     w, h = frame_wh
     return (b[:, 0] > tol_px) & (b[:, 1] > tol_px) & (b[:, 2] < w - tol_px) & (b[:, 3] < h - tol_px)
 
 
 def centre_in_view(centre: np.ndarray, frame_wh: tuple[int, int]) -> bool:
-    """Whether a window path's centre (n, 2) px stays inside the frame at every instant, so
-    that at least half of the window shows the frame (a moving crown that leaves the view
-    within the segment does not)."""
+    """Whether a window path's centre stays inside the frame at every instant, so that at
+    least half of the window shows the frame (a moving crown that leaves the view within
+    the segment does not).
+
+    Parameters
+    ----------
+    centre : ndarray, shape (n, 2), float
+        The window's centre ``x, y`` at each instant, px.
+    frame_wh : tuple of 2 int
+        The frame's width and height, px.
+
+    Returns
+    -------
+    bool
+    """
     c = np.asarray(centre, np.float64).reshape(-1, 2)
     w, h = frame_wh
     return bool(((c[:, 0] >= 0) & (c[:, 0] <= w) & (c[:, 1] >= 0) & (c[:, 1] <= h)).all())
@@ -48,12 +75,38 @@ def centre_in_view(centre: np.ndarray, frame_wh: tuple[int, int]) -> bool:
 
 def window_path(t_s: np.ndarray, xyxy: np.ndarray, instants_s: np.ndarray, *, frame_wh: tuple[int, int],
                 camera: Camera = "fixed", order: int = 2) -> tuple[np.ndarray, np.ndarray]:
-    """The crown's box centre (n, 2) and size (n, 2), px, at ``instants_s`` (n,), for a
-    track seen at times ``t_s`` (k,) with boxes ``xyxy`` (k, 4); unpadded, unclipped.
+    """The crown's box centre and size at ``instants_s``; unpadded, unclipped.
 
     ``fixed``: the median centre and size; ``moving``: polynomials of ``order`` (at most
     k' − 1) in time, fitted on the k' boxes clear of the frame's edge when at least
     ``order`` + 1 are (on all k boxes otherwise).
+
+    Parameters
+    ----------
+    t_s : ndarray, shape (k,), float
+        When the track was seen, s.
+    xyxy : ndarray, shape (k, 4), float
+        Its boxes at those times, px.
+    instants_s : ndarray, shape (n,), float
+        Where to evaluate the path, s (the clip's sampled instants).
+    frame_wh : tuple of 2 int
+        The frame's width and height, px.
+    camera : {"fixed", "moving"}, optional
+        Default ``"fixed"``.
+    order : int, optional
+        Polynomial order of the moving camera's fit. Default 2.
+
+    Returns
+    -------
+    centre : ndarray, shape (n, 2), float64
+        Box centre ``x, y``, px.
+    size : ndarray, shape (n, 2), float64
+        Box width and height, px (at least 2).
+
+    Raises
+    ------
+    ValueError
+        Where the track has no box.
     """
     t = np.asarray(t_s, np.float64)
     b = np.asarray(xyxy, np.float64).reshape(-1, 4)
@@ -78,9 +131,31 @@ def window_path(t_s: np.ndarray, xyxy: np.ndarray, instants_s: np.ndarray, *, fr
 
 def crop_windows(t_s: np.ndarray, xyxy: np.ndarray, instants_s: np.ndarray, *, frame_wh: tuple[int, int],
                  camera: Camera = "fixed", margin: float = 0.1, order: int = 2) -> np.ndarray:
-    """Integer crop boxes (n_instants, 4), clipped to the frame, for a track seen at times
-    ``t_s`` (k,) with boxes ``xyxy`` (k, 4), evaluated at ``instants_s`` (n,): the
-    :func:`window_path` padded by ``margin`` of the box's width and height on each side.
-    The fixed camera's crop; for a moving one it is the window as drawn and reported."""
+    """Integer crop boxes, clipped to the frame: the :func:`window_path` padded by
+    ``margin`` of the box's width and height on each side. The fixed camera's crop; for a
+    moving one it is the window as drawn and reported.
+
+    Parameters
+    ----------
+    t_s : ndarray, shape (k,), float
+        When the track was seen, s.
+    xyxy : ndarray, shape (k, 4), float
+        Its boxes at those times, px.
+    instants_s : ndarray, shape (n,), float
+        Where to evaluate the window, s.
+    frame_wh : tuple of 2 int
+        The frame's width and height, px.
+    camera : {"fixed", "moving"}, optional
+        Default ``"fixed"``.
+    margin : float, optional
+        Padding on each side as a share of the box's width and height. Default 0.1.
+    order : int, optional
+        Polynomial order of the moving camera's fit. Default 2.
+
+    Returns
+    -------
+    ndarray, shape (n, 4), int
+        Crop boxes ``x1, y1, x2, y2``, px.
+    """
     c, s = window_path(t_s, xyxy, instants_s, frame_wh=frame_wh, camera=camera, order=order)
     return padded_boxes(c, s, margin, frame_wh)

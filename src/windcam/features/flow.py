@@ -56,20 +56,46 @@ class FlowParams(StageConfig):
 
 
 def pair_flow(a: np.ndarray, b: np.ndarray, params: FlowParams | None = None) -> np.ndarray:
-    """Farnebäck dense flow from greyscale frame ``a`` to ``b`` ((H, W) uint8): (H, W, 2)
-    float32, (u, v) in px, positive = right/down."""
+    """Farnebäck dense flow from greyscale frame ``a`` to ``b``.
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (H, W), uint8
+        Two greyscale frames of one size (``a`` the earlier).
+    params : FlowParams, optional
+        Farnebäck parameters (the normalisation fields play no part here). Default:
+        :class:`FlowParams`'s, the seed's values.
+
+    Returns
+    -------
+    ndarray, shape (H, W, 2), float32
+        ``(u, v)`` displacement of each pixel from ``a`` to ``b``, px; positive = right/down.
+    """
     p = params or FlowParams()
     return cv2.calcOpticalFlowFarneback(a, b, None, p.pyr_scale, p.levels, p.winsize, p.iterations, p.poly_n,
                                         p.poly_sigma, 0)
 
 
 def pair_flow_magnitude(a: np.ndarray, b: np.ndarray, params: FlowParams | None = None) -> np.ndarray:
-    """Farnebäck flow magnitude from greyscale frame ``a`` to ``b`` ((H, W) uint8), px, (H, W) float32.
+    """Farnebäck flow magnitude from greyscale frame ``a`` to ``b``, px.
 
     The magnitude is computed by NumPy, one IEEE operation at a time: ``cv2.magnitude``
     rounds a pixel differently (by one ulp) in its SIMD and scalar paths, and which path a
     pixel takes depends on where its buffer lies in memory, so the same frames gave
-    different channels from one call to the next."""
+    different channels from one call to the next.
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (H, W), uint8
+        Two greyscale frames of one size (``a`` the earlier).
+    params : FlowParams, optional
+        Farnebäck parameters, as for :func:`pair_flow`. Default: :class:`FlowParams`'s.
+
+    Returns
+    -------
+    ndarray, shape (H, W), float32
+        √(u² + v²) per pixel, px: not normalised, and ``params.max_step_px`` not applied.
+    """
     flow = pair_flow(a, b, params)
     u, v = flow[..., 0], flow[..., 1]
     return np.sqrt(u * u + v * v)

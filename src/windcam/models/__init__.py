@@ -35,8 +35,10 @@ class ModelEntry:
 
 
 def _phase1(**kw: Any) -> Any:
+    from windcam.clips.labels import BINS_KMH
     from windcam.models.cnn import Phase1CNN
 
+    kw.setdefault("n_classes", len(BINS_KMH) + 1)  # one class per bin edge, plus the open top bin
     return Phase1CNN(**kw)
 
 
@@ -67,12 +69,34 @@ _REGISTRY: dict[str, ModelEntry] = _registry()
 
 
 def list_models() -> list[str]:
-    """Registered model names, sorted."""
+    """Registered model names, sorted.
+
+    Returns
+    -------
+    list of str
+        E.g. ``["motion-cnn", "motion-cnn-grey", "phase1-cnn"]``.
+    """
     return sorted(_REGISTRY)
 
 
 def model_entry(name: str) -> ModelEntry:
-    """The registry entry of ``name``; ``ValueError`` naming the closest match otherwise."""
+    """The registry entry of ``name``; ``ValueError`` naming the closest match otherwise.
+
+    Parameters
+    ----------
+    name : str
+        A registered model name (:func:`list_models`).
+
+    Returns
+    -------
+    ModelEntry
+        Its builder, default input depth, tasks and whether it takes the flow channel.
+
+    Raises
+    ------
+    ValueError
+        ``name`` is not registered; the message lists the known names and the closest one.
+    """
     try:
         return _REGISTRY[name]
     except KeyError:
@@ -82,16 +106,53 @@ def model_entry(name: str) -> ModelEntry:
 
 
 def create_model(name: str, **kw: Any) -> Any:
-    """Build a registered model (a ``torch.nn.Module``); keywords go to its constructor
-    (``in_channels``, ``task``, ``n_classes``)."""
+    """Build a registered model (a ``torch.nn.Module``); keywords go to its constructor.
+
+    Parameters
+    ----------
+    name : str
+        A registered model name (:func:`list_models`).
+    **kw
+        Constructor keywords: ``in_channels`` (default: the entry's), ``task``, and for
+        ``phase1-cnn`` ``n_classes``.
+
+    Returns
+    -------
+    torch.nn.Module
+        The new model, untrained, in training mode.
+
+    Raises
+    ------
+    ValueError
+        ``name`` is not registered, or the model does not support ``task``.
+    """
     entry = model_entry(name)
     kw.setdefault("in_channels", entry.in_channels)
     return entry.builder(**kw)
 
 
 def build_model(name: str, *, in_channels: int, task: str, bins_kmh: tuple[float, ...]) -> Any:
-    """The model a checkpoint header (or a training run) describes: a classifier gets one
-    class per bin of ``bins_kmh`` (edges) plus the open top bin."""
+    """The model a checkpoint header (or a training run) describes.
+
+    A classifier gets one class per bin of ``bins_kmh`` (edges) plus the open top bin.
+
+    Parameters
+    ----------
+    name : str
+        A registered model name.
+    in_channels : int
+        Input depth: the sampled frames, plus 1 with the flow channel.
+    task : {"classification", "regression"}
+        What the model outputs.
+    bins_kmh : tuple of float
+        Upper edges of the wind classes, km/h (:data:`~windcam.clips.labels.BINS_KMH`); used
+        only by a model that can classify.
+
+    Returns
+    -------
+    torch.nn.Module
+        The new model, untrained, in training mode.
+    """
     kw: dict[str, Any] = {"in_channels": in_channels, "task": task}
     if "classification" in model_entry(name).tasks:
         kw["n_classes"] = len(bins_kmh) + 1
@@ -99,5 +160,16 @@ def build_model(name: str, *, in_channels: int, task: str, bins_kmh: tuple[float
 
 
 def parameter_count(model: Any) -> int:
-    """Trainable parameters of a module."""
+    """Trainable parameters of a module.
+
+    Parameters
+    ----------
+    model : torch.nn.Module
+        Any module.
+
+    Returns
+    -------
+    int
+        Elements of the parameters that require gradients.
+    """
     return int(sum(p.numel() for p in model.parameters() if p.requires_grad))

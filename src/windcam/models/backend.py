@@ -22,9 +22,21 @@ ONNX_META_KEY = "windcam"
 
 
 def wind_kmh(raw: np.ndarray) -> np.ndarray:
-    """A regression model's raw outputs (N,) as wind speeds, km/h: clipped at 0, since a wind
-    speed is never negative (a model extrapolating below its calmest training clips can
-    output one). Count the clipped ones with ``raw < 0``."""
+    """A regression model's raw outputs as wind speeds, km/h.
+
+    Clipped at 0, since a wind speed is never negative (a model extrapolating below its
+    calmest training clips can output one). Count the clipped ones with ``raw < 0``.
+
+    Parameters
+    ----------
+    raw : ndarray, shape (N,) or (N, 1)
+        A regression backend's outputs, km/h.
+
+    Returns
+    -------
+    ndarray, shape (N,), float64
+        Wind speeds, km/h, ≥ 0.
+    """
     return np.maximum(np.asarray(raw, np.float64).reshape(-1), 0.0)
 
 
@@ -85,7 +97,31 @@ class OnnxBackend:
 
 
 def export_onnx(checkpoint: str | Path, out: str | Path | None = None, *, opset: int = 18) -> Path:
-    """Export a checkpoint to ONNX (dynamic batch), with its header in the model metadata."""
+    """Export a checkpoint to ONNX (dynamic batch), with its header in the model metadata.
+
+    The graph is traced at batch 1 and the header's clip size; the header is stored as
+    JSON under the metadata key ``windcam``.
+
+    Parameters
+    ----------
+    checkpoint : str or Path
+        A windcam ``.safetensors`` checkpoint (:func:`~windcam.models.checkpoint.load_checkpoint`).
+    out : str or Path, optional
+        The ``.onnx`` file to write (atomically). Default: the checkpoint's path with the
+        suffix ``.onnx``.
+    opset : int, optional
+        ONNX opset version. Default 18.
+
+    Returns
+    -------
+    Path
+        The ``.onnx`` file.
+
+    Raises
+    ------
+    CheckpointError
+        The checkpoint cannot be loaded.
+    """
     import warnings
 
     import onnx
@@ -114,8 +150,35 @@ def export_onnx(checkpoint: str | Path, out: str | Path | None = None, *, opset:
 
 def open_backend(path: str | Path, *, backend: str = "torch", threads: int | None = None,
                  device: str = "cpu") -> Backend:
-    """``backend="torch"``: a checkpoint; ``"onnx"``: its exported ``.onnx`` (the path may name
-    either; for a ``.safetensors`` path the ``.onnx`` beside it is used)."""
+    """An inference backend for a model file.
+
+    ``backend="torch"``: a checkpoint; ``"onnx"``: its exported ``.onnx`` (the path may name
+    either; for a ``.safetensors`` path the ``.onnx`` beside it is used). Either takes a
+    batch (N, C, H, W) float32 and returns the raw outputs, (N, classes) logits or (N,) km/h.
+
+    Parameters
+    ----------
+    path : str or Path
+        The checkpoint, or its ``.onnx`` export.
+    backend : {"torch", "onnx"}, optional
+        PyTorch (default) or ONNX Runtime.
+    threads : int, optional
+        CPU threads for inference (torch's are set process-wide). Default: the library's own
+        choice.
+    device : str, optional
+        Torch device, e.g. ``"cpu"`` (default) or ``"cuda"``; ignored for ``onnx``.
+
+    Returns
+    -------
+    Backend
+        A :class:`TorchBackend` or an :class:`OnnxBackend`, with the model's ``header``.
+
+    Raises
+    ------
+    CheckpointError
+        ``backend`` is neither, or the model file is missing, not loadable or without a
+        windcam header.
+    """
     path = Path(path)
     if backend == "onnx":
         onnx_path = path if path.suffix == ".onnx" else path.with_suffix(".onnx")

@@ -34,7 +34,14 @@ _MAX_HEADER = 100 * 2**20
 
 
 def package_versions() -> dict[str, str]:
-    """Versions recorded in every checkpoint."""
+    """Versions recorded in every checkpoint.
+
+    Returns
+    -------
+    dict of str to str
+        ``windcam`` and ``python``, and each of torch, numpy, opencv-python-headless,
+        onnxruntime and safetensors that is installed.
+    """
     import importlib.metadata as md
 
     out = {"windcam": __version__, "python": platform.python_version()}
@@ -63,7 +70,19 @@ class Checkpoint:
         return {k[len("optim."):]: v for k, v in self.tensors.items() if k.startswith("optim.")}
 
     def build_model(self) -> Any:
-        """The model with its weights, in eval mode (needs torch)."""
+        """The model with its weights, in eval mode (needs torch).
+
+        Returns
+        -------
+        torch.nn.Module
+            The header's architecture (:func:`~windcam.models.build_model`) with the
+            checkpoint's ``model.*`` weights loaded strictly, in eval mode, on the CPU.
+
+        Raises
+        ------
+        CheckpointError
+            The weights do not fit the architecture.
+        """
         import torch
 
         from windcam.models import build_model
@@ -81,7 +100,19 @@ class Checkpoint:
 
 def header_digest(header: dict[str, Any]) -> str:
     """A model's identity, the same for its checkpoint and its ONNX export (which carry the
-    same header): the sha256 of the header's canonical JSON, 16 hex digits."""
+    same header): the sha256 of the header's canonical JSON, 16 hex digits.
+
+    Parameters
+    ----------
+    header : dict
+        A checkpoint header (keys sorted for the JSON; values JSON can't write are taken
+        as their ``str``).
+
+    Returns
+    -------
+    str
+        The first 16 hex digits of the digest.
+    """
     import hashlib
     import json
 
@@ -89,14 +120,32 @@ def header_digest(header: dict[str, Any]) -> str:
 
 
 def save_checkpoint(path: str | Path, header: dict[str, Any], tensors: dict[str, Any]) -> Path:
-    """Write ``tensors`` (name → torch tensor or numpy array) and ``header`` atomically."""
+    """Write ``tensors`` (name → torch tensor or numpy array) and ``header`` atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.safetensors`` file to write.
+    header : dict
+        The windcam header (``model``, ``in_channels``, ``task``, ``bins_kmh``, ``norm``,
+        ``clip``, …, as training writes it); it is stored as JSON under the metadata key
+        ``windcam``, with ``format`` set to :data:`FORMAT` (the format this function writes).
+    tensors : dict of str to tensor or ndarray
+        ``model.*`` weights and, for a run's ``last`` checkpoint, ``optim.*`` tensors; torch
+        tensors are detached and copied to the CPU.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     from safetensors.numpy import save_file
 
     arrays = {}
     for name, t in tensors.items():
         a = t.detach().cpu().numpy() if hasattr(t, "detach") else np.asarray(t)
         arrays[name] = np.ascontiguousarray(a)
-    meta = {"windcam": json.dumps({"format": FORMAT, **header}, sort_keys=True)}
+    meta = {"windcam": json.dumps({**header, "format": FORMAT}, sort_keys=True)}  # this writer's format
     path = Path(path)
     with atomic_path(path) as tmp:
         save_file(arrays, str(tmp), metadata=meta)
@@ -123,6 +172,16 @@ def _sniff(path: Path) -> None:
 
 def load_checkpoint(path: str | Path) -> Checkpoint:
     """Read a windcam checkpoint without unpickling anything.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.safetensors`` file written by :func:`save_checkpoint`.
+
+    Returns
+    -------
+    Checkpoint
+        Its header and its tensors as numpy arrays, by name.
 
     Raises
     ------
@@ -157,7 +216,25 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
 
 def check_compatible(header: dict[str, Any], *, in_channels: int, clip: dict[str, Any], where: str) -> None:
     """Raise :class:`CheckpointError` naming every difference between the checkpoint and
-    the data (input channels, frames, output size, clip length)."""
+    the data (input channels, frames, output size, clip length).
+
+    Parameters
+    ----------
+    header : dict
+        The checkpoint's header.
+    in_channels : int
+        The data's input depth.
+    clip : dict
+        The data's :class:`~windcam.clips.spec.ClipSpec` as a dict; ``n_frames``,
+        ``out_size`` and ``clip_s`` are compared.
+    where : str
+        What the data is, for the message (e.g. ``"the dataset"``).
+
+    Raises
+    ------
+    CheckpointError
+        Anything compared differs; the message lists every difference.
+    """
     diffs = []
     if header["in_channels"] != in_channels:
         diffs.append(f"input channels {header['in_channels']} vs {in_channels}")

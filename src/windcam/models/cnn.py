@@ -52,6 +52,18 @@ class Trunk(nn.Module):
         return self.layers[0]
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Conv 1–4 and global average pooling.
+
+        Parameters
+        ----------
+        x : torch.Tensor, shape (N, C, H, W), float32
+            A batch of model inputs (:func:`~windcam.models.inputs.input_tensor`).
+
+        Returns
+        -------
+        torch.Tensor, shape (N, 256), float32
+            Pooled features.
+        """
         return self.layers(x)
 
 
@@ -61,14 +73,14 @@ class Phase1CNN(nn.Module):
     Parameters
     ----------
     in_channels : int
-        Input depth: the clip's sampled frames (20).
+        Input depth: the clip's sampled frames (:class:`~windcam.clips.spec.ClipSpec`'s ``n_frames``).
     task : {"classification", "regression"}
         8 logits (wind classes of Table 4.1) or 1 value, km/h.
     n_classes : int
         Number of classes when ``task="classification"``.
     """
 
-    def __init__(self, *, in_channels: int = 20, task: Task = "classification", n_classes: int = 8) -> None:
+    def __init__(self, *, in_channels: int, task: Task = "classification", n_classes: int) -> None:
         super().__init__()
         if task not in ("classification", "regression"):
             raise ValueError(f"task must be 'classification' or 'regression', got {task!r}")
@@ -79,15 +91,49 @@ class Phase1CNN(nn.Module):
                                   nn.Linear(128, self.n_outputs))
 
     def forward_features(self, x: torch.Tensor) -> torch.Tensor:
-        """(N, C, H, W) z-scored clip → (N, 256) pooled features."""
+        """(N, C, H, W) z-scored clip → (N, 256) pooled features.
+
+        Parameters
+        ----------
+        x : torch.Tensor, shape (N, C, H, W), float32
+            A batch of z-scored clips (:func:`~windcam.models.inputs.input_tensor`), C = ``in_channels``.
+
+        Returns
+        -------
+        torch.Tensor, shape (N, 256), float32
+            The trunk's pooled features.
+        """
         return self.trunk(x)
 
     def forward_head(self, features: torch.Tensor) -> torch.Tensor:
-        """(N, 256) → (N, 8) logits or (N,) km/h."""
+        """(N, 256) → (N, 8) logits or (N,) km/h.
+
+        Parameters
+        ----------
+        features : torch.Tensor, shape (N, 256), float32
+            :meth:`forward_features`' output.
+
+        Returns
+        -------
+        torch.Tensor, shape (N, n_classes) or (N,), float32
+            Class logits (classification) or wind speeds, km/h (regression).
+        """
         out = self.head(features)
         return out if self.task == "classification" else out[:, 0]
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """A batch of clips → class logits or wind speeds.
+
+        Parameters
+        ----------
+        x : torch.Tensor, shape (N, C, H, W), float32
+            A batch of z-scored clips, C = ``in_channels``.
+
+        Returns
+        -------
+        torch.Tensor, shape (N, n_classes) or (N,), float32
+            Class logits (classification) or wind speeds, km/h (regression).
+        """
         return self.forward_head(self.forward_features(x))
 
 
@@ -95,7 +141,7 @@ class MotionCNN(nn.Module):
     """Per-tree motion-CNN of §4.3.4: the Table 4.3 trunk on 20 grey frames + the flow
     channel, pooled 256-vector → one linear output, km/h."""
 
-    def __init__(self, *, in_channels: int = 21, task: Task = "regression") -> None:
+    def __init__(self, *, in_channels: int, task: Task = "regression") -> None:
         super().__init__()
         if task != "regression":
             raise ValueError(f"motion-cnn is a regressor (task='regression'), got task={task!r}")
@@ -104,12 +150,47 @@ class MotionCNN(nn.Module):
         self.head = nn.Linear(Trunk.out_features, 1)
 
     def forward_features(self, x: torch.Tensor) -> torch.Tensor:
-        """(N, C, H, W) z-scored tensor → (N, 256) pooled features."""
+        """(N, C, H, W) z-scored tensor → (N, 256) pooled features.
+
+        Parameters
+        ----------
+        x : torch.Tensor, shape (N, C, H, W), float32
+            A batch of model inputs (:func:`~windcam.models.inputs.input_tensor`): the z-scored
+            frames and, last, the flow channel; C = ``in_channels``.
+
+        Returns
+        -------
+        torch.Tensor, shape (N, 256), float32
+            The trunk's pooled features.
+        """
         return self.trunk(x)
 
     def forward_head(self, features: torch.Tensor) -> torch.Tensor:
-        """(N, 256) → (N,) km/h."""
+        """(N, 256) → (N,) km/h.
+
+        Parameters
+        ----------
+        features : torch.Tensor, shape (N, 256), float32
+            :meth:`forward_features`' output.
+
+        Returns
+        -------
+        torch.Tensor, shape (N,), float32
+            Wind speeds, km/h (unclipped; :func:`~windcam.models.backend.wind_kmh` clips at 0).
+        """
         return self.head(features)[:, 0]
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """A batch of model inputs → wind speeds.
+
+        Parameters
+        ----------
+        x : torch.Tensor, shape (N, C, H, W), float32
+            A batch of model inputs, C = ``in_channels``.
+
+        Returns
+        -------
+        torch.Tensor, shape (N,), float32
+            Wind speeds, km/h (unclipped).
+        """
         return self.forward_head(self.forward_features(x))

@@ -31,18 +31,55 @@ class Norm:
     flow_params: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
+        """The normalisation as a JSON-ready dict, as a checkpoint header stores it.
+
+        Returns
+        -------
+        dict
+            ``mean``, ``std``, ``flow_mean``, ``flow_std`` and ``flow_params`` (None where unset).
+        """
         return {"mean": self.mean, "std": self.std, "flow_mean": self.flow_mean, "flow_std": self.flow_std,
                 "flow_params": self.flow_params}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Norm:
+        """A :class:`Norm` from :meth:`to_dict`'s dict.
+
+        Parameters
+        ----------
+        d : dict
+            ``mean`` and ``std`` (required); ``flow_mean``, ``flow_std`` and ``flow_params``
+            (optional, None when absent).
+
+        Returns
+        -------
+        Norm
+        """
         return cls(d["mean"], d["std"], d.get("flow_mean"), d.get("flow_std"), d.get("flow_params"))
 
 
 def input_tensor(frames: np.ndarray, norm: Norm, flow_map: np.ndarray | None = None) -> np.ndarray:
     """One model input: (T, H, W) uint8 frames [+ (H, W) flow map in [0, 1]] → (C, H, W) float32
-    z-scored, C = T or T + 1 (flow last). With flow in ``norm`` and no map given, the map is
-    computed from the frames."""
+    z-scored, C = T or T + 1 (flow last).
+
+    With flow in ``norm`` and no map given, the map is computed from the frames
+    (:func:`~windcam.features.flow.flow_magnitude` with ``norm.flow_params``).
+
+    Parameters
+    ----------
+    frames : ndarray, shape (T, H, W), uint8
+        The clip's sampled greyscale frames.
+    norm : Norm
+        The model's z-score: frames as ``(frames / 255 − mean) / std``; the flow channel, when
+        ``norm.flow_mean`` is set, as ``(map − flow_mean) / flow_std``.
+    flow_map : ndarray, shape (H, W), float32, optional
+        The clip's flow channel in [0, 1], if already computed; ignored without flow in ``norm``.
+
+    Returns
+    -------
+    ndarray, shape (T, H, W) or (T + 1, H, W), float32
+        The z-scored input, flow channel last.
+    """
     x = (np.asarray(frames, np.float32) * np.float32(1 / 255.0) - np.float32(norm.mean)) / np.float32(norm.std)
     if norm.flow_mean is None:
         return x
@@ -54,7 +91,19 @@ def input_tensor(frames: np.ndarray, norm: Norm, flow_map: np.ndarray | None = N
 
 def bin_centres_kmh(bins: tuple[float, ...] = BINS_KMH) -> np.ndarray:
     """The speed a class stands for (its bin's middle; the open top bin: its edge + half a
-    bin width), km/h: the classifier's MAE is computed from these."""
+    bin width), km/h: the classifier's MAE is computed from these.
+
+    Parameters
+    ----------
+    bins : tuple of float, optional
+        Upper edges of the closed bins, km/h, increasing (at least two). Default
+        :data:`~windcam.clips.labels.BINS_KMH`.
+
+    Returns
+    -------
+    ndarray, shape (len(bins) + 1,), float64
+        The centre of each class, km/h; the top bin's uses the width of the last closed bin.
+    """
     edges = np.asarray((0.0, *bins))
     centres = (edges[:-1] + edges[1:]) / 2
     return np.append(centres, bins[-1] + (bins[-1] - bins[-2]) / 2)

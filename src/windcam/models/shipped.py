@@ -33,6 +33,27 @@ def resolve_motion_model(spec: str | Path, backend: ModelBackend = "auto") -> tu
     A shipped name (``default``, ``default-grey``, ``default-moving``) or a path; ``auto`` picks ONNX Runtime
     for an ``.onnx`` path and for shipped models (faster on CPU, no torch), PyTorch for a
     checkpoint.
+
+    Parameters
+    ----------
+    spec : str or Path
+        A shipped name (:data:`SHIPPED_MOTION`) or a model file (``.safetensors`` or ``.onnx``).
+    backend : {"auto", "torch", "onnx"}, optional
+        The backend to use. Default ``"auto"``.
+
+    Returns
+    -------
+    backend : str
+        ``"torch"`` or ``"onnx"``.
+    path : Path
+        The shipped model's ``.safetensors`` or ``.onnx`` file; a path given is returned as
+        it is, unchecked.
+
+    Raises
+    ------
+    CheckpointError
+        A shipped model is missing from the installation, or ``backend`` is not one of the
+        three.
     """
     text = str(spec)
     if text in SHIPPED_MOTION:

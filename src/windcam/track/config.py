@@ -18,5 +18,22 @@ class SortConfig(StageConfig):
 
 
 def sort_default(name: str):  # -> int | float
-    """The default of SORT setting ``name`` (:class:`SortConfig`)."""
+    """The default of SORT setting ``name`` (:class:`SortConfig`).
+
+    Parameters
+    ----------
+    name : str
+        ``"max_age"``, ``"min_hits"`` or ``"iou_threshold"``.
+
+    Returns
+    -------
+    int or float
+        The field's default: frames for ``max_age`` and ``min_hits``, an IoU for
+        ``iou_threshold``.
+
+    Raises
+    ------
+    KeyError
+        ``name`` is not a field of :class:`SortConfig`.
+    """
     return SortConfig.model_fields[name].default

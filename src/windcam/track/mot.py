@@ -16,11 +16,29 @@ logger = logging.getLogger(__name__)
 
 
 def read_mot(path: str | Path) -> np.ndarray:
-    """The rows of a MOT file as float64 (n, ≥7) that hold a box; an empty file gives (0, 10).
+    """The rows of a MOT file that hold a box.
 
     A row whose box is not finite or has no area (``w`` or ``h`` ≤ 0, NaN) or whose
     confidence is not finite is left out, and the count is logged as a warning naming the
-    file: a tracker fed such boxes would write NaN or negative tracks."""
+    file: a tracker fed such boxes would write NaN or negative tracks.
+
+    Parameters
+    ----------
+    path : str or Path
+        A MOT-challenge text file: comma-separated ``frame,id,x,y,w,h,conf,…``.
+
+    Returns
+    -------
+    ndarray, shape (n, k), float64, k ≥ 7
+        The rows kept, in file order: ``frame`` (from 1), ``id``, box ``x, y, w, h`` (px),
+        ``conf`` and any further columns; an empty file gives shape (0, 10).
+
+    Raises
+    ------
+    TrackError
+        The file is missing, not numeric CSV, has fewer than 7 columns, or a frame number is
+        not a whole number from 1.
+    """
     path = Path(path)
     if not path.is_file():
         raise TrackError(f"detections file {path} does not exist")
@@ -45,8 +63,25 @@ def read_mot(path: str | Path) -> np.ndarray:
 
 
 def iter_frames(rows: np.ndarray, last_frame: int | None = None) -> Iterator[tuple[int, np.ndarray, np.ndarray]]:
-    """``(frame, xyxy (n, 4), conf (n,))`` for every frame from 1 to the last, empty where
-    the file has no row."""
+    """``(frame, xyxy, conf)`` for every frame from 1 to the last, empty where the file has no row.
+
+    Parameters
+    ----------
+    rows : ndarray, shape (n, k), k ≥ 7
+        :func:`read_mot`'s rows.
+    last_frame : int, optional
+        Go on to this frame even past the last row (e.g. the video's frame count). Default:
+        stop at the last row's frame.
+
+    Yields
+    ------
+    frame : int
+        The frame number: 1, 2, …
+    xyxy : ndarray, shape (m, 4), float64
+        The frame's boxes ``x1, y1, x2, y2``, px; (0, 4) where it has no row.
+    conf : ndarray, shape (m,), float64
+        Their confidences.
+    """
     frames = rows[:, 0].astype(int)
     last = int(frames.max()) if len(frames) else 0
     for f in range(1, max(last, last_frame or 0) + 1):
@@ -57,8 +92,27 @@ def iter_frames(rows: np.ndarray, last_frame: int | None = None) -> Iterator[tup
 
 
 def format_rows(frame: int, xyxy: np.ndarray, ids: np.ndarray, confidence: np.ndarray | None = None) -> list[str]:
-    """MOT rows of one frame, the one writer of the format: boxes ``%.2f``; each box's
-    ``confidence`` (``%.4f``), or 1 as the reference SORT prints its tracks."""
+    """MOT rows of one frame, the one writer of the format.
+
+    Boxes are written ``%.2f``; each box's ``confidence`` (``%.4f``), or 1 as the reference
+    SORT prints its tracks.
+
+    Parameters
+    ----------
+    frame : int
+        The frame number, from 1.
+    xyxy : ndarray, shape (n, 4)
+        Boxes ``x1, y1, x2, y2``, px (written as ``x, y, w, h``).
+    ids : ndarray, shape (n,), int
+        Track ids; −1 before tracking.
+    confidence : ndarray, shape (n,), optional
+        Per box; None writes 1 for every box.
+
+    Returns
+    -------
+    list of str
+        One ``frame,id,x,y,w,h,conf,-1,-1,-1`` row per box, without newline.
+    """
     conf = [None] * len(ids) if confidence is None else confidence
     return [f"{frame},{int(i)},{x1:.2f},{y1:.2f},{x2 - x1:.2f},{y2 - y1:.2f},{1 if c is None else f'{c:.4f}'},-1,-1,-1"
             for (x1, y1, x2, y2), i, c in zip(xyxy, ids, conf, strict=True)]

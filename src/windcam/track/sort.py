@@ -32,14 +32,37 @@ __all__ = ["KalmanBoxTrack", "Sort", "associate", "xyxy_to_z", "z_to_xyxy"]
 
 
 def xyxy_to_z(xyxy: np.ndarray) -> np.ndarray:
-    """A box ``x1, y1, x2, y2`` as the measurement ``(u, v, s, r)``: centre, area, w / h. Shape (4,)."""
+    """A box ``x1, y1, x2, y2`` as the measurement ``(u, v, s, r)``: centre, area, w / h.
+
+    Parameters
+    ----------
+    xyxy : array_like, shape (4,)
+        A box ``x1, y1, x2, y2``, px (any further values are ignored).
+
+    Returns
+    -------
+    ndarray, shape (4,), float64
+        Centre ``u, v`` (px), area ``s`` (px²) and aspect ratio ``r`` = w / h.
+    """
     x1, y1, x2, y2 = np.asarray(xyxy, np.float64)[:4]
     w, h = x2 - x1, y2 - y1
     return np.array([x1 + w / 2, y1 + h / 2, w * h, w / h])
 
 
 def z_to_xyxy(x: np.ndarray) -> np.ndarray:
-    """The box of a state (or measurement) ``(u, v, s, r, …)``. Shape (4,)."""
+    """The box of a state (or measurement) ``(u, v, s, r, …)``.
+
+    Parameters
+    ----------
+    x : array_like, shape (≥ 4,)
+        Centre ``u, v`` (px), area ``s`` (px²), aspect ratio ``r`` = w / h, then anything
+        (the velocities of a state), ignored.
+
+    Returns
+    -------
+    ndarray, shape (4,), float64
+        The box ``x1, y1, x2, y2``, px; NaN where ``s · r`` is negative.
+    """
     u, v, s, r = np.asarray(x, np.float64)[:4]
     w = np.sqrt(s * r)
     h = s / w
@@ -117,7 +140,17 @@ class KalmanBoxTrack:
         self.age = 0
 
     def predict(self) -> np.ndarray:
-        """Advance one frame; the predicted box (4,)."""
+        """Advance one frame; the predicted box (4,).
+
+        An area velocity that would make the area negative is zeroed first; a track unmatched on
+        the previous frame loses its hit streak.
+
+        Returns
+        -------
+        ndarray, shape (4,), float64
+            The predicted box ``x1, y1, x2, y2``, px (not finite once the state's area or aspect
+            has turned non-positive; :meth:`Sort.step` then drops the track).
+        """
         if self.x[6] + self.x[2] <= 0:  # the area would turn negative
             self.x[6] = 0.0
         self.x = _F @ self.x
@@ -129,7 +162,13 @@ class KalmanBoxTrack:
         return z_to_xyxy(self.x)
 
     def update(self, xyxy: np.ndarray) -> None:
-        """Correct with a matched detection (Joseph-form covariance update)."""
+        """Correct with a matched detection (Joseph-form covariance update).
+
+        Parameters
+        ----------
+        xyxy : ndarray, shape (4,)
+            The matched detection's box ``x1, y1, x2, y2``, px.
+        """
         self.time_since_update = 0
         self.hits += 1
         self.hit_streak += 1
@@ -168,16 +207,44 @@ class Sort:
         self._next_id = 1
 
     def update(self, dets: Detections) -> Detections:
-        """Take one frame's detections (possibly none: call it on every frame); return the
-        reported tracks: posterior boxes, ``track_id``, and the confidence of the detection
-        each was matched to on this frame."""
+        """Take one frame's detections; return the reported tracks.
+
+        Call it on every frame, with no detections too (:meth:`Detections.empty`).
+
+        Parameters
+        ----------
+        dets : Detections
+            The frame's detections, px.
+
+        Returns
+        -------
+        Detections
+            The reported tracks, newest first: posterior boxes (float32), ``track_id`` (int64, from 1), and
+            the confidence of the detection each was matched to on this frame.
+        """
         boxes, ids, conf = self.step(dets.xyxy.astype(np.float64), dets.confidence)
         return Detections(boxes, conf, track_id=ids)
 
     def step(self, xyxy: np.ndarray, confidence: np.ndarray | None = None
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`update` on plain float64 arrays: detections (n, 4) and confidences (n,) in;
-        reported boxes (m, 4), ids (m,) and confidences (m,) out."""
+        """:meth:`update` on plain float64 arrays.
+
+        Parameters
+        ----------
+        xyxy : ndarray, shape (n, 4)
+            The frame's detections ``x1, y1, x2, y2``, px (n may be 0).
+        confidence : ndarray, shape (n,), optional
+            Their confidences. Default: 1 each.
+
+        Returns
+        -------
+        boxes : ndarray, shape (m, 4), float64
+            Posterior boxes of the reported tracks, px, newest track first.
+        ids : ndarray, shape (m,), int64
+            Their ids, from 1.
+        confidence : ndarray, shape (m,), float64
+            The confidence of the detection each track was matched to on this frame.
+        """
         xyxy = np.asarray(xyxy, np.float64).reshape(-1, 4)
         confidence = np.ones(len(xyxy)) if confidence is None else np.asarray(confidence, np.float64)
         self.frame_count += 1
