@@ -34,6 +34,7 @@ import pandas as pd
 
 from windcam.bench.phase2 import (
     ablation,
+    camera_ratio,
     coverage,
     open_motion_model,
     paired_ratio,
@@ -80,7 +81,10 @@ def write_markdown(res: dict, path: Path) -> None:
             lines += [f"| {s['c_min']:.1f} | {s['coverage']:.1%} | {s['mean_trees']:.2f} | {_fmt(s['mae_kmh'])} |"
                       for s in b["sweep"]]
             lines.append("")
-    path.write_text("\n".join(lines), encoding="utf-8")
+    for label, r in res.get("vehicle_over_fixed", {}).items():
+        lines.append(f"Vehicle ÷ fixed camera, fused MAE against the {label.replace('_kmh', '')} wind, paired over "
+                     f"days: {_fmt(r)}")
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
 def plots(res: dict, trees: pd.DataFrame, out: Path) -> None:
@@ -157,6 +161,12 @@ def main(argv: list[str] | None = None) -> int:
                                              "fused_over_per_tree": paired_ratio(t, seg, "flow_kmh", label,
                                                                                  c_min=C_MIN),
                                              "interval_coverage": coverage(seg, label)}
+    segs = {camp: segment_table(t, "flow_kmh", method="weighted", c_min=C_MIN)
+            for camp, t in trees.groupby("campaign", sort=False)}
+    if len(segs) == 2:
+        fixed_seg, vehicle_seg = segs.values()
+        res["vehicle_over_fixed"] = {label: camera_ratio(fixed_seg, vehicle_seg, label)
+                                     for label in ("station_kmh", "true_kmh")}
     for sim in (args.fixed, args.vehicle):
         res.setdefault("floor", {})[sim.name] = json.loads((sim / "floor.json").read_text())["hourly"]
     (args.out / "results.json").write_text(json.dumps(res, indent=1, default=str), encoding="utf-8")

@@ -34,3 +34,23 @@ def test_phase2_benchmark_writes_every_table(campaigns, tmp_path, bench_script):
     assert 0 <= block["interval_coverage"]["share_inside"] <= 1
     for name in ("trees.csv", "results.md", "cmin_sweep.png", "per_tree_vs_fused.png"):
         assert (tmp_path / name).stat().st_size > 0
+
+
+def test_camera_ratio_pairs_the_same_segments():
+    import numpy as np
+    import pandas as pd
+
+    from windcam.bench.phase2 import camera_ratio
+
+    rng = np.random.default_rng(5)
+    n = 40
+    station = rng.uniform(5, 40, n)
+    base = pd.DataFrame({"video": np.repeat([f"v{k}" for k in range(10)], 4), "segment": np.tile(range(4), 10),
+                         "day": np.repeat([f"2025-07-{k + 1:02d}" for k in range(10)], 4), "station_kmh": station,
+                         "true_kmh": station})
+    fixed = base.assign(wind_kmh=station + rng.choice([-2.0, 2.0], n))
+    vehicle = base.assign(wind_kmh=station + rng.choice([-3.0, 3.0], n)).sample(frac=1.0, random_state=1)
+    vehicle.loc[vehicle.index[:3], "wind_kmh"] = np.nan  # unread segments drop out of both
+    r = camera_ratio(fixed, vehicle, "station_kmh", n_boot=200)
+    assert r["value"] == pytest.approx(1.5) and r["ci95_low"] == pytest.approx(1.5)
+    assert camera_ratio(fixed, vehicle.assign(wind_kmh=np.nan), "station_kmh")["value"] is None

@@ -33,8 +33,8 @@ from windcam.video.reader import probe
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["KEYS", "MotionModel", "ablation", "central_table", "coverage", "open_motion_model", "paired_ratio",
-           "resampling_groups", "run_campaign", "score", "segment_table", "sweep"]
+__all__ = ["KEYS", "MotionModel", "ablation", "camera_ratio", "central_table", "coverage", "open_motion_model",
+           "paired_ratio", "resampling_groups", "run_campaign", "score", "segment_table", "sweep"]
 
 #: Columns that identify one segment.
 KEYS = ["campaign", "video", "segment"]
@@ -164,6 +164,38 @@ def paired_ratio(trees: pd.DataFrame, seg: pd.DataFrame, column: str, label: str
     groups = resampling_groups(both["day"].to_numpy())
     return bootstrap(values, groups, {"ratio": lambda s: (s[2] / s[3]) / (s[1] / s[0])},
                      n_boot=n_boot)["ratio"].to_dict()
+
+
+def camera_ratio(reference: pd.DataFrame, other: pd.DataFrame, label: str, *, n_boot: int = 2000) -> dict:
+    """One camera's fused MAE over another's on the same recording segments, bootstrapped
+    over days (paired): e.g. the vehicle's over the fixed camera's, which share days, times
+    and station.
+
+    Parameters
+    ----------
+    reference, other : DataFrame
+        :func:`segment_table` of each campaign; segments are paired by ``video`` and
+        ``segment`` (the simulator names a session's video by its UTC start).
+    label : str
+        ``station_kmh`` or ``true_kmh``.
+    n_boot : int, optional
+        Bootstrap resamples. Default 2000.
+
+    Returns
+    -------
+    dict
+        ``value``, ``ci95_low``, ``ci95_high``; None each where no segment is read by both.
+    """
+    on = ["video", "segment"]
+    both = reference.merge(other, on=on, suffixes=("_ref", "_other"))
+    both = both[np.isfinite(both["wind_kmh_ref"]) & np.isfinite(both["wind_kmh_other"])
+                & np.isfinite(both[f"{label}_ref"]) & np.isfinite(both[f"{label}_other"])]
+    if both.empty:
+        return {"value": None, "ci95_low": None, "ci95_high": None}
+    values = np.column_stack([(both["wind_kmh_ref"] - both[f"{label}_ref"]).abs(),
+                              (both["wind_kmh_other"] - both[f"{label}_other"]).abs()])
+    groups = resampling_groups(both["day_ref"].to_numpy())
+    return bootstrap(values, groups, {"ratio": lambda s: s[1] / s[0]}, n_boot=n_boot)["ratio"].to_dict()
 
 
 #: (title, kind, column, fusion): kind ``tree`` scores every kept tree, ``central`` the crown
