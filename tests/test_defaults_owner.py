@@ -23,9 +23,8 @@ RESTATED = re.compile(r"\b(max_age\s*=\s*1|min_hits\s*=\s*3|iou_threshold\s*=\s*
 #: (path relative to the root, number): the same number meaning something else
 OTHER_MEANING = {
     ("src/windcam/evaluate/plots.py", "0.35"): "a scatter plot's marker alpha",
-    ("src/windcam/detect/draw.py", "0.35"): "the smallest label font scale",
+    ("src/windcam/detect/draw.py", "0.35"): "the smallest label font scale (detect.draw.text_size)",
     ("src/windcam/estimate/report.py", "0.35"): "the smallest label font scale",
-    ("src/windcam/estimate/preview.py", "0.4"): "the smallest label font scale",
     ("src/windcam/inspect/campaign.py", "0.35"): "a realism range measured on real trees (issue #9)",
     ("src/windcam/inspect/campaign.py", "0.4"): "a realism range measured on real trees (issue #9)",
     ("benchmarks/detector/prepare.py", "0.4"): "augmentation probabilities and ranges of the detector's recipe",

@@ -9,9 +9,28 @@ import numpy as np
 
 from windcam.detect.detections import Detections
 
-__all__ = ["GREEN_BGR", "draw_detections"]
+__all__ = ["GREEN_BGR", "draw_detections", "text_size"]
 
 GREEN_BGR = (60, 220, 60)
+
+
+def text_size(frame_h: int) -> tuple[int, float]:
+    """Line width and font scale for drawing on a frame, growing with its height (the same
+    on ``detector run``'s and ``estimate``'s annotated videos).
+
+    Parameters
+    ----------
+    frame_h : int
+        The frame's height, px.
+
+    Returns
+    -------
+    thickness : int
+        Line width, px (≥ 1).
+    font_scale : float
+        OpenCV's Hershey font scale (≥ 0.35, legible on a 120-row frame).
+    """
+    return max(1, round(frame_h / 360)), max(0.35, frame_h / 1080 * 0.8)
 
 
 def draw_detections(frame: np.ndarray, dets: Detections, *, labels: Sequence[str] | None = None,
@@ -39,9 +58,7 @@ def draw_detections(frame: np.ndarray, dets: Detections, *, labels: Sequence[str
         The annotated copy, BGR.
     """
     out = frame.copy()
-    h = frame.shape[0]
-    thick = max(1, round(h / 360))
-    scale = max(0.35, h / 1080 * 0.8)
+    thick, scale = text_size(frame.shape[0])
     for i, (x1, y1, x2, y2) in enumerate(np.round(dets.xyxy).astype(int)):
         cv2.rectangle(out, (x1, y1), (x2, y2), colour, thick)
         if labels is not None:

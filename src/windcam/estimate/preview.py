@@ -12,11 +12,14 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from windcam.detect.draw import GREEN_BGR
+from windcam.detect.draw import GREEN_BGR, text_size
 from windcam.estimate.run import SegmentEstimate
 from windcam.estimate.segments import Segment
 
 __all__ = ["PreviewWriter", "draw_segment_frame"]
+
+#: the font scale whose banner is 28 px tall (the banner grows with the font beyond it)
+SMALLEST_SCALE = text_size(0)[1]
 
 
 def draw_segment_frame(seg: Segment, est: SegmentEstimate, k: int) -> np.ndarray:
@@ -39,8 +42,7 @@ def draw_segment_frame(seg: Segment, est: SegmentEstimate, k: int) -> np.ndarray
     """
     img = seg.bgr[k].copy()
     h, w = img.shape[:2]
-    thick = max(1, round(h / 360))
-    scale = max(0.4, h / 1080 * 0.8)
+    thick, scale = text_size(h)
     for tree in est.trees:
         x1, y1, x2, y2 = (int(v) for v in est.windows[tree.track_id][k])
         colour = GREEN_BGR if tree.used else (160, 160, 160)
@@ -51,7 +53,7 @@ def draw_segment_frame(seg: Segment, est: SegmentEstimate, k: int) -> np.ndarray
     f = est.fused
     text = (f"{f.wind_kmh:.1f} km/h" + (f"  ({f.lo_kmh:.1f} - {f.hi_kmh:.1f})" if np.isfinite(f.lo_kmh) else "")
             + f"  {f.n_trees} trees") if f.n_trees else f"no estimate: {est.reason}"
-    bar = int(28 * max(scale / 0.4, 1))
+    bar = int(28 * max(scale / SMALLEST_SCALE, 1))
     cv2.rectangle(img, (0, 0), (w, bar), (0, 0, 0), -1)
     cv2.putText(img, text, (8, int(bar * 0.72)), cv2.FONT_HERSHEY_SIMPLEX, scale * 1.2, (255, 255, 255), thick,
                 cv2.LINE_AA)
