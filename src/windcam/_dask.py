@@ -29,7 +29,8 @@ def dask_client(workers: int | None, scheduler: str | None, *, error: type[Windc
         return
     from dask.distributed import Client, LocalCluster
 
-    if logging.getLogger().getEffectiveLevel() > logging.INFO:  # Dask's INFO chatter only with -v
+    quiet = logging.getLogger().getEffectiveLevel() > logging.INFO  # Dask's chatter only with -v
+    if quiet:
         for name in ("distributed", "distributed.scheduler", "distributed.nanny", "distributed.worker",
                      "distributed.core", "distributed.http.proxy"):
             logging.getLogger(name).setLevel(logging.WARNING)
@@ -39,7 +40,11 @@ def dask_client(workers: int | None, scheduler: str | None, *, error: type[Windc
             client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=logging.WARNING)
+                                   dashboard_address=None,
+                                   # a worker's shutdown races (a heartbeat to a scheduler already closed, on
+                                   # a loaded machine) log ERRORs; a task's own failure reaches us through its
+                                   # future, so the workers' logs stay silent unless -v
+                                   silence_logs=logging.CRITICAL if quiet else logging.INFO)
             client = Client(cluster)
     except (OSError, TimeoutError, ValueError) as exc:
         if cluster is not None:
