@@ -72,6 +72,14 @@ def test_headline_figures_come_from_one_file():
     assert "<!-- n:" in readme, "the README's headline figures are not marked (docs/numbers.py)"
 
 
+def test_history_keeps_its_own_figures():
+    """The changelog and the notes record what was measured then: a marked copy there would be
+    rewritten to today's value by ``docs/numbers.py --write``."""
+    history = [ROOT / "docs" / "changelog.md", *sorted((ROOT / "docs" / "notes").glob("*.md"))]
+    marked = [str(p.relative_to(ROOT)) for p in history if "<!-- n:" in p.read_text()]
+    assert not marked, f"history pages with marked (current) figures: {marked}"
+
+
 def test_figure_check_catches_a_stale_copy(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
     import importlib.util
 
