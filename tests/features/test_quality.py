@@ -23,3 +23,9 @@ def test_a_passer_by_covers_its_share_of_the_window():
 
 def test_fewer_than_two_frames_read_zero():
     assert occluder_share(np.zeros((1, 20, 20), np.uint8)) == 0.0
+
+
+def test_a_segment_without_frames_has_a_reason_not_a_nan_warning():
+    from windcam.features.quality import view_problem
+
+    assert view_problem([], dark_luma=25, min_contrast=2.0) == "no frame to read"

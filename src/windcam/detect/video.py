@@ -266,6 +266,8 @@ def detect_video(detector, video: Path, out: Path, *, every: int = 1, annotate: 
                     progress(ProgressUpdate("overall", k, info.frames or None))
         if pending:
             flush()
+        if progress:  # the last, partial batch too: the bar ends full
+            progress(ProgressUpdate("overall", info.frames or n * every, info.frames or None))
     except BaseException:
         if writer is not None:
             writer.abort()

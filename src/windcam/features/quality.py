@@ -111,6 +111,8 @@ def view_problem(grey: Sequence[np.ndarray], *, dark_luma: float, min_contrast: 
         A sentence naming the problem and the measured value; ``""`` when the view can be read.
     """
     picks = list(grey[:: max(1, len(grey) // 4)])
+    if not picks:
+        return "no frame to read"
     mean = float(np.median([float(g.mean()) for g in picks]))
     if mean < dark_luma:
         return f"view too dark to read (mean luma {mean:.0f} < {dark_luma:g}: night, or the lens covered)"

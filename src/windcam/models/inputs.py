@@ -96,7 +96,7 @@ def bin_centres_kmh(bins: tuple[float, ...] = BINS_KMH) -> np.ndarray:
     Parameters
     ----------
     bins : tuple of float, optional
-        Upper edges of the closed bins, km/h, increasing (at least two). Default
+        Upper edges of the closed bins, km/h, increasing (at least one). Default
         :data:`~windcam.clips.labels.BINS_KMH`.
 
     Returns
@@ -106,4 +106,4 @@ def bin_centres_kmh(bins: tuple[float, ...] = BINS_KMH) -> np.ndarray:
     """
     edges = np.asarray((0.0, *bins))
     centres = (edges[:-1] + edges[1:]) / 2
-    return np.append(centres, bins[-1] + (bins[-1] - bins[-2]) / 2)
+    return np.append(centres, edges[-1] + (edges[-1] - edges[-2]) / 2)
