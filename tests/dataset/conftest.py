@@ -45,26 +45,37 @@ def built(sim_run, tmp_path_factory):
     return summary, out, cfg_path
 
 
-def filter_scores(out: Path, sim: Path, *, fps: float = 30.0) -> dict[str, tuple[int, int, float, float]]:
+def filter_scores(out: Path, sim: Path) -> dict[str, tuple[int, int, float, float]]:
     """(truth count, flagged count, precision, recall) of the blur and occlusion filters of a
     built dataset against the simulator's truth.
 
     Truth: the first sampled frame is out of focus (blur); a passer-by hides at least 30 %
     of the view in two consecutive sampled frames (occlusion). Flagged: the clip's recorded
-    blur variance < 80, or occlusion fraction > 0.4 (kept and dropped clips alike).
+    blur variance below :class:`DatasetConfig`'s ``blur_threshold``, or its occlusion fraction
+    above ``occlusion_frac`` (kept and dropped clips alike). Sampled instants map to each
+    session's own frames (the simulator draws a frame rate per session).
     """
+    from windcam.dataset import DatasetConfig
+
+    defaults = DatasetConfig.model_validate({"videos": ["x"], "station": ["x"]})
     clips = pd.concat([pd.read_csv(out / "clips_metadata.csv"), pd.read_csv(out / "clips_dropped.csv")],
                       ignore_index=True)
+    from windcam.clips import ClipSpec
+
+    offsets = ClipSpec().sample_offsets_s()
     truth_blur, truth_occ, pred_blur, pred_occ = [], [], [], []
     for video, group in clips.groupby("video"):
         truth = read_truth(sim / "truth" / (video[:-4] + ".csv.gz")).groupby("frame").first()
+        frame_s = (truth["t_ns"].to_numpy() - truth["t_ns"].iloc[0]) / 1e9  # each session's own frame rate
         for r in group.itertuples():
-            idx = np.clip(np.round((r.start_pts_s + np.arange(20) * 0.135) * fps).astype(int), 0, len(truth) - 1)
+            want = r.start_pts_s + offsets
+            after = np.clip(np.searchsorted(frame_s, want), 1, len(frame_s) - 1)
+            idx = np.where(want - frame_s[after - 1] <= frame_s[after] - want, after - 1, after)  # nearest frame
             cover = truth["occluder_cover"].iloc[idx].to_numpy()
             truth_blur.append(truth["defocus_sigma_px"].iloc[idx[0]] > 0)
             truth_occ.append(np.minimum(cover[:-1], cover[1:]).max() >= 0.3)
-            pred_blur.append(r.blur_var < 80)
-            pred_occ.append(r.occlusion_frac > 0.4)
+            pred_blur.append(r.blur_var < defaults.blur_threshold)
+            pred_occ.append(r.occlusion_frac > defaults.occlusion_frac)
     scores = {}
     for name, t, p in (("blur", truth_blur, pred_blur), ("occlusion", truth_occ, pred_occ)):
         t, p = np.array(t), np.array(p)
