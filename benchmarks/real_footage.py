@@ -2,6 +2,13 @@
 segments read, the median and range of the fused wind, and the crowns of its map.
 
     python benchmarks/real_footage.py [CLIP ...] [--detector default|vegetation]
+    python benchmarks/real_footage.py --flow-baseline DATASET     (also the classical baseline)
+
+With ``--flow-baseline`` the same crowns of the same segments are also read by the classical
+flow baseline (the isotonic curve of a crown window's mean flow, fitted on ``DATASET``'s
+train split, as ``windcam bench`` and ``benchmarks/motion/conditions.py`` fit it; for the
+shipped ``default``, DATASET is the fine-tuning dataset of ``run_capture.sh``) and printed
+beside the model's readings.
 
 Default clips: tests/data/video/tree_window.mp4 and every .mp4 in ../shared/real/ (research
 footage for checks here, never copied into the project; see its SOURCES.md).
@@ -26,6 +33,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("clips", nargs="*", type=Path)
     ap.add_argument("--detector", default="default")
+    ap.add_argument("--flow-baseline", type=Path, default=None, metavar="DATASET",
+                    help="also read the clips with the flow baseline fitted on DATASET's train split")
     args = ap.parse_args(argv)
     real = sorted((ROOT.parent / "shared" / "real").glob("*.mp4"))
     clips = args.clips or [ROOT / "tests" / "data" / "video" / "tree_window.mp4", *real]
@@ -43,7 +52,40 @@ def main(argv: list[str] | None = None) -> int:
         rng = f"{w[ok].min():.1f}–{w[ok].max():.1f}" if ok.any() else "–"
         med = f"{np.median(w[ok]):.1f}" if ok.any() else "–"
         print(f"| {clip.name} | {args.detector} | {ok.sum()} of {len(w)} | {med} | {rng} | {crowns} |", flush=True)
+    if args.flow_baseline is not None:
+        side_by_side(clips, args.flow_baseline, args.detector)
     return 0
+
+
+def side_by_side(clips: list[Path], dataset: Path, detector_name: str) -> None:
+    """Each clip read by the shipped model and by the flow baseline, on the same crowns."""
+    from windcam.estimate.pipeline import iter_estimates, open_crowns, open_estimate_detector
+    from windcam.estimate.run import MotionModel, open_motion_model
+    from windcam.evaluate.baselines import FlowBaselineBackend, dataset_flow_features, fit_flow_baseline
+    from windcam.video.reader import probe
+
+    cfg = EstimateConfig()
+    train = dataset_flow_features(dataset, "train")
+    baseline = fit_flow_baseline(train["flow_mean"].to_numpy(), train["wind_kmh"].to_numpy())
+    model = open_motion_model("default", threads=cfg.threads)
+    models = {"default": model,
+              "flow baseline": MotionModel(FlowBaselineBackend(baseline, norm=model.norm, header=model.net.header),
+                                           model.norm, model.spec)}
+    detector = open_estimate_detector(detector_name, cfg=cfg)
+    print("\n| clip | reader | segments read | median km/h | range km/h |\n| --- | --- | --- | --- | --- |")
+    for clip in clips:
+        info = probe(clip)
+        crowns = open_crowns(clip, model.spec, detector, cfg, frame_wh=(info.width, info.height))
+        winds: dict[str, list[float]] = {name: [] for name in models}
+        for _, per_model in iter_estimates(clip, detector, models, cfg, crowns=crowns):
+            for name, est in per_model.items():
+                winds[name].append(est.fused.wind_kmh)
+        for name, values in winds.items():
+            w = np.asarray(values)
+            ok = np.isfinite(w)
+            rng = f"{w[ok].min():.1f}–{w[ok].max():.1f}" if ok.any() else "–"
+            med = f"{np.median(w[ok]):.1f}" if ok.any() else "–"
+            print(f"| {clip.name} | {name} | {ok.sum()} of {len(w)} | {med} | {rng} |", flush=True)
 
 
 if __name__ == "__main__":
