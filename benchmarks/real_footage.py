@@ -45,13 +45,9 @@ def main(argv: list[str] | None = None) -> int:
             r = estimate_video(clip, Path(tmp) / "e", detector=args.detector, start_utc="2024-06-01T12:00:00Z",
                                annotate=False)
             doc = json.loads((Path(tmp) / "e" / "crowns.json").read_text())
-        w = r.segments["wind_kmh"].to_numpy()
-        ok = np.isfinite(w)
         crowns = ", ".join(f"{c['crown_id']}: {tuple(round(v) for v in c['xyxy'])} ({c['confidence']:.2f})"
                            for c in doc["crowns"] if c["confidence"] >= EstimateConfig().c_min) or "–"
-        rng = f"{w[ok].min():.1f}–{w[ok].max():.1f}" if ok.any() else "–"
-        med = f"{np.median(w[ok]):.1f}" if ok.any() else "–"
-        print(f"| {clip.name} | {args.detector} | {ok.sum()} of {len(w)} | {med} | {rng} | {crowns} |", flush=True)
+        print(f"| {clip.name} | {args.detector} | {_summary(r.segments['wind_kmh'])} | {crowns} |", flush=True)
     if args.flow_baseline is not None:
         side_by_side(clips, args.flow_baseline, args.detector)
     return 0
@@ -81,11 +77,16 @@ def side_by_side(clips: list[Path], dataset: Path, detector_name: str) -> None:
             for name, est in per_model.items():
                 winds[name].append(est.fused.wind_kmh)
         for name, values in winds.items():
-            w = np.asarray(values)
-            ok = np.isfinite(w)
-            rng = f"{w[ok].min():.1f}–{w[ok].max():.1f}" if ok.any() else "–"
-            med = f"{np.median(w[ok]):.1f}" if ok.any() else "–"
-            print(f"| {clip.name} | {name} | {ok.sum()} of {len(w)} | {med} | {rng} |", flush=True)
+            print(f"| {clip.name} | {name} | {_summary(values)} |", flush=True)
+
+
+def _summary(winds) -> str:
+    """``segments read | median | range`` cells of one clip's fused winds (NaN: not read)."""
+    w = np.asarray(winds, np.float64)
+    ok = np.isfinite(w)
+    if not ok.any():
+        return f"0 of {len(w)} | – | –"
+    return f"{ok.sum()} of {len(w)} | {np.median(w[ok]):.1f} | {w[ok].min():.1f}–{w[ok].max():.1f}"
 
 
 if __name__ == "__main__":
