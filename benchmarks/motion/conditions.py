@@ -1,6 +1,6 @@
 """Motion models per capture condition (issue #30): held-out simulated tripod days filmed by
 cameras from a clean 30 fps one to a 5 fps webcam, a 160x120 sensor, MJPEG blocking,
-heavy noise, interlacing and exposure drift; MAE against the trees' true wind for each
+heavy noise, interlacing and exposure drift, and storm days; MAE against the trees' true wind for each
 model and the classical flow baseline side by side, and the calm floor (the highest
 per-session median reading of sessions whose true wind is < 10 km/h).
 
@@ -81,6 +81,10 @@ CONDITIONS: dict[str, tuple[str, dict[str, object]]] = {
     "drift": (
         "25 fps, exposure ±8 % and white balance ±6 % drifting over 6 s, CRF 28",
         {"randomize": {"capture": _cam(25, 1.0, 28, ae_drift=[0.08, 0.08], wb_drift=[0.06, 0.06], drift_s=[6.0, 6.0])}},
+    ),
+    "storm": (
+        "days of 45-100 km/h (Beaufort 6-10), 60 % cheap cameras as in training",
+        {"day_mean_range_kmh": [45, 100], "randomize": {"capture": {"share": 0.6}}},
     ),
 }
 DISTANCES = {

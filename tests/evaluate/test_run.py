@@ -93,3 +93,27 @@ def test_grid_ranks_pairs_by_validation_mae(tiny_dataset, tmp_path):
     assert {"lr0.001_b8", "lr0.0001_b16"} <= {p.name for p in (tmp_path / "grid").iterdir()}
     # Table A.3 of the seed: the five (lr, batch) pairs, (1e-4, 32) chosen
     assert GridConfig(train=cfg.train).pairs == [(1e-3, 16), (1e-3, 32), (1e-4, 16), (1e-4, 32), (1e-5, 32)]
+
+
+def test_evaluate_on_a_dataset_without_a_training_split(runs, tiny_dataset, tmp_path):
+    """A dataset built only to score a model on (every day in test) is evaluated, its
+    baselines taken from the test split itself and said so, not a traceback."""
+    import shutil
+
+    from windcam.evaluate import evaluate
+
+    root = tmp_path / "only_test"
+    shutil.copytree(tiny_dataset, root)
+    meta = pd.read_csv(root / "clips_metadata.csv")
+    for row in meta.itertuples():
+        if row.split != "test":
+            (root / row.split / row.filename).rename(root / "test" / row.filename)
+    meta["split"] = "test"
+    meta.to_csv(root / "clips_metadata.csv", index=False)
+    r = evaluate(runs / "regression" / "best.safetensors", root, tmp_path / "ev", n_boot=100)
+    assert r["baselines_from"] == "test" and r["metrics"]["n"] == len(meta)
+    assert r["metrics"]["train_mean_kmh"] == pytest.approx(meta["wind_kmh"].mean())
+    assert "no training split" in (tmp_path / "ev" / "report.html").read_text()
+    normal = evaluate(runs / "regression" / "best.safetensors", tiny_dataset, tmp_path / "n", n_boot=100)
+    assert normal["baselines_from"] == "train"
+    assert "no training split" not in (tmp_path / "n" / "report.html").read_text()

@@ -55,8 +55,11 @@ def render_report(result: dict[str, Any], figures: list[Path], names: list[str])
     body = interval_table(m)
     if result["task"] == "classification":
         body += "<h2>Per class</h2>" + _per_class(m, names)
-    note = ('<p class="note">Baselines: classification — a guess drawn with the training split\'s class '
-            "frequencies (its accuracy computed from them); regression — always the training mean. "
+    source = result.get("baselines_from", "train")
+    whose = ("the training split's" if source == "train" else
+             f"the {html.escape(source)} split's own (the dataset has no training split: an optimistic reference)")
+    note = (f'<p class="note">Baselines: classification — a guess drawn with {whose} class '
+            f"frequencies (its accuracy computed from them); regression — always {whose} mean wind. "
             "'minus baseline' rows are paired: the same resampled days for model and baseline.</p>")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>windcam evaluation</title>"
             f"<style>{CSS}</style></head><body>{head}{body}{note}"

@@ -34,16 +34,22 @@ def predict_split(backend: Any, ds: ClipDataset, *, batch: int = 32, progress: P
     return np.concatenate(outs)
 
 
-def _train_summary(root: Path, bins: tuple[float, ...]) -> tuple[np.ndarray, float]:
-    """Class frequencies and mean wind of the dataset's training split (the baselines)."""
+def _train_summary(root: Path, bins: tuple[float, ...], split: str) -> tuple[np.ndarray, float, str]:
+    """Class frequencies and mean wind the baselines use, and the split they come from: the
+    training split, or the evaluated ``split`` itself when the dataset has no training clips
+    (a dataset built only to score a model on, e.g. ``split: [0, 0, 1]``)."""
     from windcam.dataset.layout import read_clips_metadata
 
     meta = read_clips_metadata(root)
+    source = "train"
     train = meta[meta["split"] == "train"]["wind_kmh"].to_numpy(float)
     if train.size == 0:
-        raise ValueError(f"{root}: no training clips to compute the baselines from")
+        source = split
+        train = meta[meta["split"] == split]["wind_kmh"].to_numpy(float)
+        logger.warning("%s has no training clips: the baselines use the %s split's own class frequencies and mean "
+                       "wind (an optimistic reference)", root, split)
     ids = class_ids(train, bins)
-    return np.bincount(ids, minlength=len(bins) + 1) / ids.size, float(train.mean())
+    return np.bincount(ids, minlength=len(bins) + 1) / ids.size, float(train.mean()), source
 
 
 def evaluate(checkpoint: str | Path, dataset: str | Path, out: str | Path, *, split: str = "test",
@@ -68,7 +74,7 @@ def evaluate(checkpoint: str | Path, dataset: str | Path, out: str | Path, *, sp
                      where=f"dataset {root}")
     raw = predict_split(model, ds, batch=batch, progress=progress)
     groups, how = block_groups(ds.meta["day"].to_numpy() if "day" in ds.meta else np.zeros(len(ds)))
-    freq, train_mean = _train_summary(root, bins)
+    freq, train_mean, baselines_from = _train_summary(root, bins, split)
     pred = ds.meta[["filename", "t_mid_utc", "wind_kmh", "day"]].copy()
     out.mkdir(parents=True, exist_ok=True)
     names = bin_names(bins)
@@ -91,7 +97,7 @@ def evaluate(checkpoint: str | Path, dataset: str | Path, out: str | Path, *, sp
         figures = [plot_scatter(ds.wind_kmh, raw, out / "scatter.png", title=f"{h['model']} on {split}")]
     result = {"checkpoint": str(checkpoint), "model": h["model"], "task": h["task"], "dataset": str(root),
               "split": split, "backend": backend, "resampling": how, "n_boot": n_boot, "seed": seed,
-              "metrics": metrics}
+              "baselines_from": baselines_from, "metrics": metrics}
     if sim is not None:
         result.update(_floor(ds, sim, h, raw))
     write_json_atomic(out / "metrics.json", result)

@@ -41,6 +41,14 @@ class TrainConfig(StageConfig):
                           "(classification); default val_mae for regression, val_macro_f1 for classification.")
     huber_delta: float | None = Field(None, gt=0, description="Smooth-L1 δ, km/h; default 1 (phase1-cnn), "
                                                               "3.6 (motion-cnn).")
+    class_weights: Literal["none", "balanced"] = Field(
+        "none", description="Classification: weight each class's cross-entropy by none (the seed: 'no class "
+                            "rebalancing') or balanced (n / (classes × the class's training clips), "
+                            "sklearn's rule), which is what macro F1 rewards.")
+    ordinal_sigma_bins: float | None = Field(
+        None, gt=0, le=4, description="Classification: train on soft targets, a Gaussian over the bins centred "
+                                      "on the true one with this σ in bins (neighbouring bins share the "
+                                      "credit: the bins are ordered); default none, one-hot targets (the seed).")
     seed: int = Field(42, description="Seed of Python, NumPy and torch.")
     deterministic: bool = Field(True, description="torch deterministic algorithms.")
     workers: int = Field(0, ge=0, le=64, description="DataLoader worker processes (0 = in the main process).")
@@ -67,6 +75,8 @@ class TrainConfig(StageConfig):
             raise ValueError("motion-cnn is a regressor: task must be 'regression'")
         if self.freeze_stem and not self.init:
             raise ValueError("freeze_stem keeps the init model's stem: it needs init (a model to fine-tune)")
+        if self.resolved_task == "regression" and (self.class_weights != "none" or self.ordinal_sigma_bins):
+            raise ValueError("class_weights and ordinal_sigma_bins shape a classifier's loss; task is regression")
         if self.early_stop_metric == "val_macro_f1" and self.resolved_task == "regression":
             raise ValueError("early_stop_metric val_macro_f1 needs task classification; a regressor stops on "
                              "val_mae or val_loss")

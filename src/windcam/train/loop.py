@@ -30,6 +30,7 @@ from windcam.models.inputs import Norm, bin_centres_kmh
 from windcam.progress import Progress, ProgressUpdate
 from windcam.train.config import TrainConfig
 from windcam.train.data import ClipDataset, dataset_clip_spec, read_norm
+from windcam.train.losses import balanced_class_weights, classification_loss
 
 logger = logging.getLogger(__name__)
 
@@ -145,8 +146,14 @@ class _Run:
                                     weight_decay=cfg.weight_decay)
         self.sched = torch.optim.lr_scheduler.ReduceLROnPlateau(self.opt, mode="min", factor=cfg.plateau_factor,
                                                                 patience=cfg.plateau_patience)
-        self.loss_fn = (torch.nn.CrossEntropyLoss() if self.task == "classification"
-                        else torch.nn.SmoothL1Loss(beta=cfg.resolved_delta))
+        if self.task == "classification":
+            n_classes = len(self.bins) + 1
+            weights = (balanced_class_weights(self.train_ds.class_id, n_classes)
+                       if cfg.class_weights == "balanced" else None)
+            self.loss_fn = classification_loss(n_classes=n_classes, class_weights=weights,
+                                               sigma_bins=cfg.ordinal_sigma_bins)
+        else:
+            self.loss_fn = torch.nn.SmoothL1Loss(beta=cfg.resolved_delta)
         self.history: list[dict[str, float]] = []
         self.metric = cfg.resolved_stop_metric
         self.best_score, self.best_epoch, self.bad_epochs, self.epoch = math.inf, 0, 0, 0
