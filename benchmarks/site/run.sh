@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # "Your own site" (issue #31, docs/results.md) on a simulated new site: the shipped default
-# as is, calibrated on the 10 fit days, and fine-tuned on them, each scored on the 15 test days.
-#   bash benchmarks/site/run.sh OUT_DIR      (~40 min on 2 cores; steps already done are skipped)
+# as is, calibrated on the 10 fit days (isotonic, and a scale), and fine-tuned on them, each scored
+# on the 15 test days.
+#   bash benchmarks/site/run.sh OUT_DIR      (~10 min on 2 cores; steps already done are skipped)
 # The commands are the README's "Your own site", with the days split chronologically.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -21,6 +22,9 @@ estimate "$out/shipped" "${fit[@]}" "${test[@]}"
 # 2. calibrate on the fit days, scored on the test days (the only other days of those runs)
 "$windcam" calibrate "$out"/shipped/*/ --out "$out/cal.json" --fit-days 10 "${station[@]}"
 estimate "$out/calibrated" "${test[@]}" --calibration "$out/cal.json"
+# 2b. the one-number calibration (station = k x reading), for few fit days
+"$windcam" calibrate "$out"/shipped/*/ --out "$out/cal_scale.json" --fit-days 10 --kind scale "${station[@]}"
+estimate "$out/scaled" "${test[@]}" --calibration "$out/cal_scale.json"
 # 3. fine-tune on the per-tree clips of the fit days (validation: the next 5 days)
 printf -v list '"%s", ' "${fit[@]}" "${val[@]}"
 sed -e "s|@VIDEOS@|[${list%, }]|" -e "s|@SIM@|$sim|" "$here/dataset.yaml" > "$out/dataset.yaml"

@@ -17,7 +17,9 @@ import pandas as pd
 from windcam.evaluate.metrics import block_groups, bootstrap, paired_difference
 
 ROUTES = [("shipped default, as is", "shipped"), ("after `windcam calibrate` (10 fit days)", "calibrated"),
+          ("after `windcam calibrate --kind scale` (10 fit days)", "scaled"),
           ("after fine-tuning (10 fit days, 5 val)", "finetuned")]
+TARGETS = {"shipped": "X", "calibrated": "≤ 0.8·X", "scaled": "≤ 0.8·X", "finetuned": "≤ 0.7·X"}
 
 
 def _segments(folder: Path, stems: list[str]) -> pd.DataFrame:
@@ -30,15 +32,15 @@ def _segments(folder: Path, stems: list[str]) -> pd.DataFrame:
 
 def summarise(out: Path) -> dict:
     stems = sorted(p.name for p in (out / "finetuned").iterdir() if p.is_dir())  # the test days
-    tables = {key: _segments(out / key, stems) for _, key in ROUTES}
+    tables = {key: _segments(out / key, stems) for _, key in routes(out)}
     keys = ["video", "segment"]
     both = tables["shipped"][keys + ["station_wind_kmh", "t_start_utc"]].copy()
     for key, t in tables.items():
         both[key] = t.set_index(keys).reindex(pd.MultiIndex.from_frame(both[keys]))["wind_kmh"].to_numpy()
-    ok = np.isfinite(both[["station_wind_kmh"] + [k for _, k in ROUTES]]).all(axis=1)
+    ok = np.isfinite(both[["station_wind_kmh"] + list(tables)]).all(axis=1)
     both = both[ok]
     groups, how = block_groups(both["t_start_utc"].str[:10].to_numpy())
-    err = {k: np.abs(both[k] - both["station_wind_kmh"]).to_numpy() for _, k in ROUTES}
+    err = {k: np.abs(both[k] - both["station_wind_kmh"]).to_numpy() for k in tables}
     mae = {k: bootstrap(np.column_stack([e, np.ones_like(e)]), groups, {"mae": lambda s: s[0] / s[1]})["mae"]
            for k, e in err.items()}
     ratio = {k: bootstrap(np.column_stack([err[k], err["shipped"]]), groups, {"r": lambda s: s[0] / s[1]})["r"]
@@ -49,7 +51,16 @@ def summarise(out: Path) -> dict:
                                                                                        for k, v in ratio.items()},
               "minus_shipped_kmh": diff,
               "cal": json.loads((out / "cal.json").read_text()).get("held_out")}
+    if (out / "cal_scale.json").is_file():
+        doc = json.loads((out / "cal_scale.json").read_text())
+        scale = doc["station_kmh"][-1] / doc["reading_kmh"][-1]
+        result["cal_scale"] = {"held_out": doc.get("held_out"), "scale": scale}
     return result
+
+
+def routes(out: Path) -> list[tuple[str, str]]:
+    """The routes whose estimate runs are in ``out`` (the scale calibration is a later step)."""
+    return [(label, key) for label, key in ROUTES if (out / key).is_dir()]
 
 
 def _fmt(iv: dict, sign: bool = False) -> str:
@@ -61,12 +72,13 @@ def table(r: dict) -> str:
     lines = [f"{r['segments']} test segments over {r['days']} days (resampled by {r['resampling']}), MAE against "
              "the station, km/h:", "", "| route | MAE | ÷ shipped | − shipped (paired) | target |",
              "| --- | --- | --- | --- | --- |"]
-    targets = {"shipped": "X", "calibrated": "≤ 0.8·X", "finetuned": "≤ 0.7·X"}
     for label, key in ROUTES:
+        if key not in r["mae_kmh"]:
+            continue
         d = r["minus_shipped_kmh"].get(key)
         lines.append(f"| {label} | {_fmt(r['mae_kmh'][key])} | "
                      + (f"{_fmt(r['ratio_to_shipped'][key])} | {_fmt(d, sign=True)}" if d else "1 | –")
-                     + f" | {targets[key]} |")
+                     + f" | {TARGETS[key]} |")
     return "\n".join(lines) + "\n"
 
 

@@ -144,3 +144,50 @@ def test_the_report_says_a_calibration_was_applied():
     line = _calibration_line({"calibration": {"path": "cal.json", "fit_days": 10, "first_day": "2025-03-01",
                                               "last_day": "2025-03-10"}})
     assert "Site calibration applied" in line and "10 earlier days" in line and "cal.json" in line
+    assert "(isotonic)" in line
+    scale = _calibration_line({"calibration": {"path": "cal.json", "fit_days": 10, "kind": "scale"}})
+    assert "(a scale)" in scale
+
+
+def test_a_scale_calibration_recovers_a_stations_gain_from_few_days_where_isotonic_overfits(tmp_path):
+    """Ten station values (ten short days) of a station reading 1.4x what the model reads:
+    the one-number map finds the gain; the isotonic map holds knots at those ten values."""
+    rng = np.random.default_rng(7)
+    truth_fit = np.repeat(rng.uniform(5, 40, 10), 20)  # 10 days x 20 segments, one station value a day
+    reading_fit = truth_fit / 1.4 + rng.normal(0, 4, truth_fit.size)
+    truth_test = rng.uniform(0, 45, 2000)
+    reading_test = truth_test / 1.4 + rng.normal(0, 4, truth_test.size)
+    scale = fit_calibration(reading_fit, truth_fit, model_id="m", kind="scale")
+    iso = fit_calibration(reading_fit, truth_fit, model_id="m")
+    assert scale.kind == "scale" and scale.reading_kmh.tolist() == [0.0, pytest.approx(reading_fit.max())]
+    assert scale.station_kmh[1] / scale.reading_kmh[1] == pytest.approx(1.4, abs=0.08)
+    mae = {name: np.abs(c(reading_test) - truth_test).mean() for name, c in (("scale", scale), ("iso", iso))}
+    assert mae["scale"] < np.abs(reading_test - truth_test).mean() and mae["scale"] < mae["iso"]
+    # held at the ends, not extrapolated
+    assert scale(np.array([1e6]))[0] == scale.station_kmh[-1] and scale(np.array([-5.0]))[0] == 0.0
+    path = tmp_path / "cal.json"
+    path.write_text(json.dumps(scale.to_dict()))
+    back = load_calibration(path)
+    assert back.kind == "scale" and np.allclose(back(reading_test), scale(reading_test))
+    doc = scale.to_dict() | {"kind": "spline"}
+    (tmp_path / "bad.json").write_text(json.dumps(doc))
+    with pytest.raises(CalibrationError, match="kind 'spline'"):
+        load_calibration(tmp_path / "bad.json")
+    with pytest.raises(CalibrationError, match="does not rise"):
+        fit_calibration(np.array([1.0, 2, 3]), np.array([0.0, 0, 0]), model_id="m", kind="scale")
+    with pytest.raises(CalibrationError, match="expected one of isotonic, scale"):
+        fit_calibration(reading_fit, truth_fit, model_id="m", kind="spline")
+
+
+def test_the_cli_fits_a_scale_on_earlier_runs(tmp_path, capsys):
+    from windcam.cli import main
+
+    rng = np.random.default_rng(5)
+    a = _estimate_run(tmp_path / "a", _days("2025-03-01", 6), rng=rng, gain=0.7, offset=0.0)
+    assert main(["calibrate", str(tmp_path / "a"), "--station", str(a), "--out", str(tmp_path / "cal.json"),
+                 "--fit-days", "3", "--kind", "scale"]) == 0
+    out = capsys.readouterr().out
+    assert "scale 1.4" in out and json.loads((tmp_path / "cal.json").read_text())["kind"] == "scale"
+    assert main(["calibrate", str(tmp_path / "a"), "--station", str(a), "--out", str(tmp_path / "c2.json"),
+                 "--kind", "cubic"]) != 0
+    assert "--kind 'cubic'" in capsys.readouterr().err

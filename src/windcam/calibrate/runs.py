@@ -119,9 +119,10 @@ def _scores(trees: pd.DataFrame, *, n_boot: int) -> dict[str, Any]:
 
 
 def calibrate_runs(folders: list[str | Path], station: list[str], *, fit_days: int | None = None,
-                   lst_offset_h: float | None = None, n_boot: int = 2000) -> CalibrationRun:
-    """Fit the calibration on the first ``fit_days`` recording days of the runs (default:
-    half of them, at least one) and score it on the rest."""
+                   lst_offset_h: float | None = None, n_boot: int = 2000, kind: str = "isotonic") -> CalibrationRun:
+    """Fit the calibration (``kind``: :data:`windcam.calibrate.map.KINDS`) on the first
+    ``fit_days`` recording days of the runs (default: half of them, at least one) and score
+    it on the rest."""
     trees = _label(read_runs(folders), station, lst_offset_h)
     days = sorted(trees["day"].unique())
     n_fit = (len(days) // 2 or 1) if fit_days is None else fit_days
@@ -132,10 +133,10 @@ def calibrate_runs(folders: list[str | Path], station: list[str], *, fit_days: i
     info = {"model": str(trees["model"].iloc[0]), "fit_days": days[:n_fit], "held_out_days": days[n_fit:],
             "fit_readings": int(fit.sum()), "runs": sorted(trees["run"].unique().tolist())}
     cal = fit_calibration(trees.loc[fit, "wind_kmh"].to_numpy(), trees.loc[fit, "station_kmh"].to_numpy(),
-                          model_id=str(trees["model_id"].iloc[0]), info=info)
+                          model_id=str(trees["model_id"].iloc[0]), info=info, kind=kind)
     trees = trees.assign(calibrated_kmh=cal(trees["wind_kmh"].to_numpy()), fit=fit.to_numpy())
     held = _scores(trees[~fit], n_boot=n_boot) if (~fit).any() else {}
     if not held:
         logger.warning("every recording day fitted the calibration: nothing is left to score it on")
-    cal = Calibration(cal.reading_kmh, cal.station_kmh, cal.model_id, {**info, "held_out": held})
+    cal = Calibration(cal.reading_kmh, cal.station_kmh, cal.model_id, {**info, "held_out": held}, kind=cal.kind)
     return CalibrationRun(cal, trees, held)

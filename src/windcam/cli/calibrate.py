@@ -22,21 +22,31 @@ def calibrate(
                                                                              "rest; default: the first half.")
                         ] = None,
     lst_offset: LstOffsetOption = None,
+    kind: Annotated[str, typer.Option("--kind", help="isotonic (any monotone curve; needs many station hours) or "
+                                                     "scale (station = k x reading; for a few fit days).")
+                    ] = "isotonic",
 ) -> None:
-    """Fit a monotone map from the runs' per-tree readings to the station (isotonic), and
-    score it on the days it did not see; apply it with `windcam estimate --calibration`."""
+    """Fit a monotone map from the runs' per-tree readings to the station (isotonic, or a
+    scale), and score it on the days it did not see; apply it with `windcam estimate
+    --calibration`."""
     from windcam.calibrate import calibrate_runs
+    from windcam.calibrate.map import KINDS
     from windcam.io import write_json_atomic
 
     if out.is_dir():
         raise ConfigError(f"--out {out} is a folder; name the calibration file to write (e.g. {out / 'cal.json'})")
     if not station:
         raise ConfigError("calibrate needs the site's station file(s): --station FILE...")
-    result = calibrate_runs(list(runs), [str(p) for p in station], fit_days=fit_days, lst_offset_h=lst_offset)
+    if kind not in KINDS:
+        raise ConfigError(f"--kind {kind!r}: expected one of {', '.join(KINDS)}")
+    result = calibrate_runs(list(runs), [str(p) for p in station], fit_days=fit_days, lst_offset_h=lst_offset,
+                            kind=kind)
     write_json_atomic(out, result.calibration.to_dict())
     info, held = result.calibration.info, result.held_out
-    console.print(f"fitted on {len(info['fit_days'])} days ({info['fit_readings']} tree readings, "
-                  f"{len(result.calibration.reading_kmh)} knots); {out}")
+    cal = result.calibration
+    shape = (f"scale {cal.station_kmh[-1] / cal.reading_kmh[-1]:.3f}" if cal.kind == "scale"
+             else f"{len(cal.reading_kmh)} knots")
+    console.print(f"fitted on {len(info['fit_days'])} days ({info['fit_readings']} tree readings, {shape}); {out}")
     if held:
         b, a, d = held["mae_before_kmh"], held["mae_after_kmh"], held["mae_after_minus_before_kmh"]
         console.print(f"held-out {held['days']} days, {held['segments']} segments: MAE {b['value']:.2f} "

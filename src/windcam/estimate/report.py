@@ -135,7 +135,8 @@ def _calibration_line(meta: dict[str, Any]) -> str:
     if not cal:
         return "<p>No site calibration: the model's own readings.</p>"
     return (f"<p><b>Site calibration applied</b> (<code>{html.escape(str(cal.get('path')))}</code>): each tree's "
-            f"reading was mapped to the station by a monotone fit on {cal.get('fit_days')} earlier days "
+            f"reading was mapped to the station by a monotone fit "
+            f"({'a scale' if cal.get('kind') == 'scale' else 'isotonic'}) on {cal.get('fit_days')} earlier days "
             f"({html.escape(str(cal.get('first_day')))} to {html.escape(str(cal.get('last_day')))}) before "
             "fusion.</p>")
 

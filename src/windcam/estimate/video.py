@@ -294,7 +294,7 @@ def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: 
             "calibration": cal and {"fit_days": len(cal.info.get("fit_days", [])),
                                     "first_day": (cal.info.get("fit_days") or [None])[0],
                                     "last_day": (cal.info.get("fit_days") or [None])[-1],
-                                    "path": cal.info.get("path")},
+                                    "path": cal.info.get("path"), "kind": cal.kind},
             "moving_model": moving_path and str(moving_path),
             "detector": str(detector), "fusion": cfg.fusion,
             "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
