@@ -36,3 +36,27 @@ def test_shipped_models_read_the_calm_real_tree_as_calm(tmp_path, detector):
                  "2024-06-01T12:00:00Z", "--no-video", "--out", str(out)]) == 0
     seg = pd.read_csv(out / "segments.csv")
     assert seg["n_trees"][0] == 1 and 0 <= seg["wind_kmh"][0] < 12
+
+
+def test_readings_above_the_shipped_models_range_are_called_a_lower_bound(tmp_path, monkeypatch, caplog,
+                                                                          tiny_motion_model):
+    """The shipped model reads storms at ~45 km/h: above SHIPPED_LOWER_BOUND_KMH a segment is
+    said to be a lower bound (log, segments.json, report); a model of your own is not."""
+    import windcam.models.shipped as shipped
+
+    video = fixture_path(TREE_VIDEO)
+    calm = estimate_video(video, tmp_path / "calm", start_utc="2024-06-01T12:00:00Z", annotate=False)
+    doc = json.loads((tmp_path / "calm" / "segments.json").read_text())
+    assert doc["lower_bound_kmh"] == shipped.SHIPPED_LOWER_BOUND_KMH and doc["segments_above_lower_bound"] == 0
+    assert "Strong wind" not in (tmp_path / "calm" / "report.html").read_text()
+    monkeypatch.setattr(shipped, "SHIPPED_LOWER_BOUND_KMH", -1.0)  # the calm tree's 0 km/h is then "above" it
+    with caplog.at_level("WARNING"):
+        estimate_video(video, tmp_path / "strong", start_utc="2024-06-01T12:00:00Z", annotate=False)
+    doc = json.loads((tmp_path / "strong" / "segments.json").read_text())
+    assert doc["segments_above_lower_bound"] == int(calm.segments["wind_kmh"].notna().sum()) == 1
+    assert "read these as 'at least'" in caplog.text
+    assert "Strong wind:</b> 1 segment(s) read above -1 km/h" in (tmp_path / "strong" / "report.html").read_text()
+    estimate_video(video, tmp_path / "own", model=tiny_motion_model, backend="torch",
+                   start_utc="2024-06-01T12:00:00Z", annotate=False)
+    doc = json.loads((tmp_path / "own" / "segments.json").read_text())
+    assert doc["lower_bound_kmh"] is None and doc["segments_above_lower_bound"] == 0

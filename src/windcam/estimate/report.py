@@ -185,6 +185,12 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
                  "seen from a moving camera (their windows follow the box). The shipped motion model was "
                  "trained on tripod footage and reads such trees far too high (on simulated drives about 5× "
                  "the fixed camera's error, docs/results.md); treat these estimates as unvalidated.</p>")
+    if meta.get("segments_above_lower_bound"):
+        body += (f'<p class="warn"><b>Strong wind:</b> {meta["segments_above_lower_bound"]} segment(s) read above '
+                 f'{meta["lower_bound_kmh"]:.0f} km/h. The shipped motion model was trained on winds up to about '
+                 "60 km/h and reads a storm at about 45 km/h whatever its strength (on simulated storms of "
+                 "45–100 km/h: 30–55), so these readings are a lower bound: the wind was at least this "
+                 "strong, perhaps far stronger.</p>")
     if metrics is not None:
         body += (f"<h2>Against the station</h2><p>{metrics['segments']} segments with a station label; "
                  f"intervals: bootstrap over {html.escape(metrics['resampling'])}.</p>"

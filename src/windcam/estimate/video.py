@@ -194,7 +194,7 @@ def _estimate_into(out: Path, video: Path, *, main: MotionModel, moving: MotionM
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
     crown_doc = _crown_doc(video, found, spec.clip_s, (info.width, info.height))
     write_json_atomic(out / "crowns.json", crown_doc)
-    meta = _meta(video, main, moving, detector, cfg, spec, trees, crown_doc)
+    meta = _meta(video, main, moving, detector, cfg, spec, trees, crown_doc, segments)
     by_segment: dict[int, list[dict]] = {}
     for t in tree_rows:
         by_segment.setdefault(t["segment"], []).append(t)
@@ -283,8 +283,8 @@ def _crown_doc(video: Path, crowns: Crowns, clip_s: float, frame_wh: tuple[int, 
 
 
 def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: str | Path, cfg: EstimateConfig,
-          spec, trees: pd.DataFrame, crown_doc: dict) -> dict:
-    from windcam.models.shipped import MOTION_ASSETS
+          spec, trees: pd.DataFrame, crown_doc: dict, segments: pd.DataFrame) -> dict:
+    from windcam.models.shipped import MOTION_ASSETS, SHIPPED_LOWER_BOUND_KMH
 
     moving_path = moving.path if moving is not None else None
     from windcam.models.checkpoint import header_digest
@@ -303,6 +303,14 @@ def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: 
             "moving_share": moving_share(trees),
             "clipped_trees": int((trees["clipped"] & trees["used"]).sum()) if len(trees) else 0,
             "shipped_model": Path(str(main.path)).resolve().parent == MOTION_ASSETS}
+    meta["lower_bound_kmh"] = SHIPPED_LOWER_BOUND_KMH if meta["shipped_model"] else None
+    wind = segments["wind_kmh"].to_numpy(float) if len(segments) else np.zeros(0)
+    meta["segments_above_lower_bound"] = (int(np.sum(wind > SHIPPED_LOWER_BOUND_KMH))
+                                          if meta["shipped_model"] else 0)
+    if meta["segments_above_lower_bound"]:
+        logger.warning("%s: %d segment(s) read above %.0f km/h; the shipped motion model reads a storm at about "
+                       "45 km/h whatever its strength, so read these as 'at least' (docs/notes/storms.md)", video,
+                       meta["segments_above_lower_bound"], SHIPPED_LOWER_BOUND_KMH)
     if meta["moving_share"] > 0 and meta["shipped_model"] and moving_path is None:
         logger.warning("%s: %.0f%% of the trees read were seen from a moving camera; the shipped motion model "
                        "reads those far too high; --moving-model default-moving reads them (docs/results.md, "

@@ -17,12 +17,19 @@ from typing import Literal
 
 from windcam.errors import CheckpointError
 
-__all__ = ["MOTION_ASSETS", "SHIPPED_MOTION", "resolve_motion_model"]
+__all__ = ["MOTION_ASSETS", "SHIPPED_LOWER_BOUND_KMH", "SHIPPED_MOTION", "resolve_motion_model"]
 
 #: Folder of the shipped motion models.
 MOTION_ASSETS = Path(__file__).resolve().parent.parent / "assets" / "motion"
 #: Shipped name → file stem in :data:`MOTION_ASSETS`.
 SHIPPED_MOTION = {"default": "motion-cnn", "default-grey": "motion-cnn-grey", "default-moving": "motion-cnn-moving"}
+
+#: Above this reading, km/h, a shipped motion model's reading is a lower bound. They were
+#: trained on simulated days of 2-50 km/h mean wind (station labels up to 63 km/h); on
+#: simulated storm days of 45-100 km/h `default` reads 30-55 km/h (median 43) whatever the
+#: wind, while on held-out ordinary days 6 % of its readings exceed 40, all of them of winds
+#: of 20-41 km/h (docs/notes/storms.md).
+SHIPPED_LOWER_BOUND_KMH = 40.0
 
 ModelBackend = Literal["auto", "torch", "onnx"]
 
