@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 import signal
 import subprocess
@@ -20,6 +21,7 @@ import pandas as pd
 import pytest
 from tests.watch.conftest import BOXES, free_port, http_ts, rtsp, watching
 
+from windcam.models.shipped import SHIPPED_LOWER_BOUND_KMH
 from windcam.watch import WatchConfig
 from windcam.watch.run import BEHIND, LOST
 
@@ -247,6 +249,8 @@ def test_the_live_page_in_chromium(phase2_video, tmp_path):
     drop.mkdir()
 
     def page(state):
+        assert state.meta["lower_bound_kmh"] == SHIPPED_LOWER_BOUND_KMH  # the shipped default reads these
+        state.meta["lower_bound_kmh"] = -1.0  # as if every reading were above the model's range
         servers.append(LiveServer(("127.0.0.1", 0), state, tmp_path / "w" / "segments.csv"))
 
     def dom(url):
@@ -273,6 +277,7 @@ def test_the_live_page_in_chromium(phase2_video, tmp_path):
             s.close()
     assert console_errors(log) == [] and console_errors(log2) == []
     assert 'data-points="2"' in first and 'data-points="4"' in second
+    assert re.search(r'id="now"[^>]*>at least \d', second)  # a reading above the model's range is a lower bound
     last = pd.read_csv(tmp_path / "w" / "segments.csv").iloc[-1]
     assert latest["t_start_utc"] == last["t_start_utc"] and latest["wind_kmh"] == pytest.approx(last["wind_kmh"])
     assert refused.value.code == 405 and png[:8] == b"\x89PNG\r\n\x1a\n"

@@ -284,7 +284,7 @@ def _crown_doc(video: Path, crowns: Crowns, clip_s: float, frame_wh: tuple[int, 
 
 def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: str | Path, cfg: EstimateConfig,
           spec, trees: pd.DataFrame, crown_doc: dict, segments: pd.DataFrame) -> dict:
-    from windcam.models.shipped import MOTION_ASSETS, SHIPPED_LOWER_BOUND_KMH
+    from windcam.models.shipped import is_shipped, lower_bound_kmh
 
     moving_path = moving.path if moving is not None else None
     from windcam.models.checkpoint import header_digest
@@ -302,15 +302,14 @@ def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: 
             "crown_min_share": cfg.crowns.min_share, "crown_window_s": cfg.crowns.window_s,
             "moving_share": moving_share(trees),
             "clipped_trees": int((trees["clipped"] & trees["used"]).sum()) if len(trees) else 0,
-            "shipped_model": Path(str(main.path)).resolve().parent == MOTION_ASSETS}
-    meta["lower_bound_kmh"] = SHIPPED_LOWER_BOUND_KMH if meta["shipped_model"] else None
+            "shipped_model": is_shipped(main.path), "lower_bound_kmh": lower_bound_kmh(main.path)}
+    bound = meta["lower_bound_kmh"]
     wind = segments["wind_kmh"].to_numpy(float) if len(segments) else np.zeros(0)
-    meta["segments_above_lower_bound"] = (int(np.sum(wind > SHIPPED_LOWER_BOUND_KMH))
-                                          if meta["shipped_model"] else 0)
+    meta["segments_above_lower_bound"] = int(np.sum(wind > bound)) if bound is not None else 0
     if meta["segments_above_lower_bound"]:
         logger.warning("%s: %d segment(s) read above %.0f km/h; the shipped motion model reads a storm at about "
                        "45 km/h whatever its strength, so read these as 'at least' (docs/notes/storms.md)", video,
-                       meta["segments_above_lower_bound"], SHIPPED_LOWER_BOUND_KMH)
+                       meta["segments_above_lower_bound"], bound)
     if meta["moving_share"] > 0 and meta["shipped_model"] and moving_path is None:
         logger.warning("%s: %.0f%% of the trees read were seen from a moving camera; the shipped motion model "
                        "reads those far too high; --moving-model default-moving reads them (docs/results.md, "

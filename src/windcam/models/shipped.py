@@ -17,7 +17,8 @@ from typing import Literal
 
 from windcam.errors import CheckpointError
 
-__all__ = ["MOTION_ASSETS", "SHIPPED_LOWER_BOUND_KMH", "SHIPPED_MOTION", "resolve_motion_model"]
+__all__ = ["MOTION_ASSETS", "SHIPPED_LOWER_BOUND_KMH", "SHIPPED_MOTION", "is_shipped", "lower_bound_kmh",
+           "resolve_motion_model"]
 
 #: Folder of the shipped motion models.
 MOTION_ASSETS = Path(__file__).resolve().parent.parent / "assets" / "motion"
@@ -32,6 +33,38 @@ SHIPPED_MOTION = {"default": "motion-cnn", "default-grey": "motion-cnn-grey", "d
 SHIPPED_LOWER_BOUND_KMH = 40.0
 
 ModelBackend = Literal["auto", "torch", "onnx"]
+
+
+def is_shipped(path: str | Path | None) -> bool:
+    """Whether the model file ``path`` is one of the shipped ones (under :data:`MOTION_ASSETS`).
+
+    Parameters
+    ----------
+    path : str or Path or None
+        A motion model file, as :func:`resolve_motion_model` returns it (None: a model not
+        read from a file).
+
+    Returns
+    -------
+    bool
+    """
+    return path is not None and Path(str(path)).resolve().parent == MOTION_ASSETS
+
+
+def lower_bound_kmh(path: str | Path | None) -> float | None:
+    """The reading above which the model at ``path`` reads a lower bound, km/h:
+    :data:`SHIPPED_LOWER_BOUND_KMH` for a shipped model, ``None`` (no claim) for your own.
+
+    Parameters
+    ----------
+    path : str or Path or None
+        A motion model file.
+
+    Returns
+    -------
+    float or None
+    """
+    return SHIPPED_LOWER_BOUND_KMH if is_shipped(path) else None
 
 
 def resolve_motion_model(spec: str | Path, backend: ModelBackend = "auto") -> tuple[str, Path]:

@@ -200,6 +200,7 @@ def watch(source: str, out: str | Path, *, model: str | Path = "default", detect
     from windcam.estimate.pipeline import LiveCrowns, open_estimate_detector, uses_crown_map
     from windcam.estimate.run import open_motion_model
     from windcam.io import check_out_folder, folder_lock, write_json_atomic
+    from windcam.models.shipped import lower_bound_kmh
     from windcam.video.names import start_or_none
 
     cfg = cfg or WatchConfig()
@@ -215,7 +216,7 @@ def watch(source: str, out: str | Path, *, model: str | Path = "default", detect
     with folder_lock(out, "watch"):
         meta = {"source": str(source), "kind": spec_src.kind, "model": str(main.path), "detector": str(detector),
                 "clip_s": main.spec.clip_s, "started_utc": iso_utc(pd.Timestamp.now(tz="UTC")), "clock": None,
-                "crowns_route": live.route}
+                "crowns_route": live.route, "lower_bound_kmh": lower_bound_kmh(main.path)}
         state = LiveState(history=max(1, int(cfg.history_h * 3600 / main.spec.clip_s)), meta=meta)
         if state_hook is not None:
             state_hook(state)

@@ -96,7 +96,9 @@ async function refresh() {
     const last = doc.rows[doc.rows.length - 1];
     if (last) {
       document.getElementById("now").textContent =
-        last.wind_kmh === null ? "—" : `${last.wind_kmh.toFixed(1)} km/h`;
+        last.wind_kmh === null ? "—" :
+        (doc.meta.lower_bound_kmh != null && last.wind_kmh > doc.meta.lower_bound_kmh ? "at least " : "")
+          + `${last.wind_kmh.toFixed(1)} km/h`;
       document.getElementById("when").textContent = last.t_start_utc;
       document.getElementById("reason").textContent = last.reason || "";
     }
