@@ -191,3 +191,24 @@ def test_the_cli_fits_a_scale_on_earlier_runs(tmp_path, capsys):
     assert main(["calibrate", str(tmp_path / "a"), "--station", str(a), "--out", str(tmp_path / "c2.json"),
                  "--kind", "cubic"]) != 0
     assert "--kind 'cubic'" in capsys.readouterr().err
+
+
+def test_the_cli_says_when_a_calibration_does_not_help(tmp_path, capsys):
+    """Fit days where the model reads half the station, held-out days where it reads it
+    right: the map doubles readings it should leave alone, and the command says so."""
+    from windcam.cli import main
+
+    rng = np.random.default_rng(6)
+    a = _estimate_run(tmp_path / "a", _days("2025-03-01", 3), rng=rng, gain=0.5, offset=0.0)
+    b = _estimate_run(tmp_path / "b", _days("2025-03-04", 3), rng=rng, gain=1.0, offset=0.0)
+    args = ["calibrate", str(tmp_path / "a"), str(tmp_path / "b"), "--station", str(a), str(b), "--fit-days", "3"]
+    assert main([*args, "--out", str(tmp_path / "cal.json")]) == 0
+    out = capsys.readouterr().out
+    assert "does not lower the error" in out and "try --kind scale" in out
+    assert main([*args, "--out", str(tmp_path / "scale.json"), "--kind", "scale"]) == 0
+    out = capsys.readouterr().out
+    assert "does not lower the error" in out and "try --kind scale" not in out
+    good = _estimate_run(tmp_path / "c", _days("2025-03-01", 6), rng=rng, gain=0.5, offset=0.0)
+    assert main(["calibrate", str(tmp_path / "c"), "--station", str(good), "--fit-days", "3",
+                 "--out", str(tmp_path / "good.json")]) == 0
+    assert "does not lower the error" not in capsys.readouterr().out

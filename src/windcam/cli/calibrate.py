@@ -53,5 +53,9 @@ def calibrate(
                       f"({b['ci95_low']:.2f}–{b['ci95_high']:.2f}) → {a['value']:.2f} ({a['ci95_low']:.2f}–"
                       f"{a['ci95_high']:.2f}) km/h; after − before {d['value']:+.2f} ({d['ci95_low']:+.2f} to "
                       f"{d['ci95_high']:+.2f})")
+        if a["value"] >= b["value"]:
+            console.print("the calibration does not lower the error on the days it did not see: keep the model's "
+                          "own readings" + (", or try --kind scale (one number, for few days of labels)"
+                                            if cal.kind == "isotonic" else ""))
     else:
         console.print("no held-out day left to score it on (every day fitted it)")
