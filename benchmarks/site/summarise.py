@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from windcam.calibrate import load_calibration
 from windcam.evaluate.metrics import block_groups, bootstrap, paired_difference
 
 ROUTES = [("shipped default, as is", "shipped"), ("after `windcam calibrate` (10 fit days)", "calibrated"),
@@ -52,9 +53,8 @@ def summarise(out: Path) -> dict:
               "minus_shipped_kmh": diff,
               "cal": json.loads((out / "cal.json").read_text()).get("held_out")}
     if (out / "cal_scale.json").is_file():
-        doc = json.loads((out / "cal_scale.json").read_text())
-        scale = doc["station_kmh"][-1] / doc["reading_kmh"][-1]
-        result["cal_scale"] = {"held_out": doc.get("held_out"), "scale": scale}
+        cal = load_calibration(out / "cal_scale.json")
+        result["cal_scale"] = {"held_out": cal.info.get("held_out"), "scale": cal.scale}
     return result
 
 

@@ -62,6 +62,11 @@ class Calibration:
         w = np.asarray(wind_kmh, float)
         return np.where(np.isfinite(w), np.interp(w, self.reading_kmh, self.station_kmh), np.nan)
 
+    @property
+    def scale(self) -> float | None:
+        """k of a ``scale`` calibration (station = k × reading); None for an isotonic one."""
+        return float(self.station_kmh[-1] / self.reading_kmh[-1]) if self.kind == "scale" else None
+
     def to_dict(self) -> dict[str, Any]:
         return {"format": FORMAT, "kind": self.kind, "model_id": self.model_id,
                 "reading_kmh": [round(float(v), 4) for v in self.reading_kmh],

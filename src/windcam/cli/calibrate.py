@@ -44,8 +44,7 @@ def calibrate(
     write_json_atomic(out, result.calibration.to_dict())
     info, held = result.calibration.info, result.held_out
     cal = result.calibration
-    shape = (f"scale {cal.station_kmh[-1] / cal.reading_kmh[-1]:.3f}" if cal.kind == "scale"
-             else f"{len(cal.reading_kmh)} knots")
+    shape = f"scale {cal.scale:.3f}" if cal.scale is not None else f"{len(cal.reading_kmh)} knots"
     console.print(f"fitted on {len(info['fit_days'])} days ({info['fit_readings']} tree readings, {shape}); {out}")
     if held:
         b, a, d = held["mae_before_kmh"], held["mae_after_kmh"], held["mae_after_minus_before_kmh"]
