@@ -32,3 +32,22 @@ def test_unknown_key_is_refused_with_a_suggestion(tmp_path):
 def test_unknown_size_is_refused():
     with pytest.raises(ConfigError, match=r"tiny, cpu, full.*'huge'"):
         load_bench_config("huge")  # type: ignore[arg-type]
+
+
+def test_classifier_loss_options_reach_the_classifier_only_and_rerun_only_it(tmp_path):
+    from windcam.bench.runner import stage_keys
+    from windcam.bench.stages import STAGES, BenchContext, _train_cfg
+
+    path = tmp_path / "bench.yaml"
+    path.write_text("train:\n  classifier_class_weights: balanced\n  classifier_ordinal_sigma_bins: 1.0\n")
+    cfg, seed = load_bench_config("tiny", path), load_bench_config("tiny")
+    ctx = BenchContext(cfg, tmp_path)
+    clf = _train_cfg(ctx, tmp_path, "phase1-cnn", "classification")
+    reg = _train_cfg(ctx, tmp_path, "phase1-cnn", "regression")
+    assert (clf.class_weights, clf.ordinal_sigma_bins) == ("balanced", 1.0)
+    assert (reg.class_weights, reg.ordinal_sigma_bins) == ("none", None)
+    seed_clf = _train_cfg(BenchContext(seed, tmp_path), tmp_path, "phase1-cnn", "classification")
+    assert (seed_clf.class_weights, seed_clf.ordinal_sigma_bins) == ("none", None)  # the seed's loss by default
+    new, old = stage_keys(STAGES, cfg.model_dump()), stage_keys(STAGES, seed.model_dump())
+    changed = {name for name in new if new[name] != old[name]}
+    assert "train-classifier" in changed and not changed & {"train-regressor", "grid", "train-motion"}

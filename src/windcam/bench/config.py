@@ -19,7 +19,7 @@ from windcam.config import StageConfig, validate_config
 from windcam.errors import ConfigError
 from windcam.estimate.config import EstimateConfig
 from windcam.sim.config import SimConfig
-from windcam.train.config import GRID_TABLE_A3
+from windcam.train.config import GRID_TABLE_A3, TrainConfig
 
 __all__ = ["SIZES", "BenchConfig", "load_bench_config"]
 
@@ -42,6 +42,12 @@ class TrainSection(StageConfig):
     max_epochs_motion: int = Field(120, ge=1, description="motion-cnn epochs at most (§4.3.5: 120).")
     threads: int = Field(2, ge=1, le=256, description="torch CPU threads per run.")
     device: Literal["auto", "cpu", "cuda"] = Field("auto", description="auto = CUDA when present.")
+    classifier_class_weights: Literal["none", "balanced"] = Field(
+        TrainConfig.model_fields["class_weights"].default,
+        description="The Phase-1 classifier's class_weights (windcam train; none: the seed's loss).")
+    classifier_ordinal_sigma_bins: float | None = Field(
+        TrainConfig.model_fields["ordinal_sigma_bins"].default, gt=0, le=4,
+        description="The Phase-1 classifier's ordinal_sigma_bins (windcam train; none: one-hot targets, the seed's).")
 
 
 class GridSection(StageConfig):
