@@ -57,7 +57,7 @@ def http_ts(ts: Path, port: int, *, realtime: bool = True) -> Iterator[subproces
 
 
 @contextmanager
-def rtsp(video: Path, port: int, loops: int = 1) -> Iterator[str]:
+def rtsp(video: Path, port: int) -> Iterator[str]:
     """GStreamer's RTSP server streaming ``video`` in real time; yields its URL."""
     python = "/usr/bin/python3"
     check = subprocess.run([python, "-c", "import gi; gi.require_version('GstRtspServer', '1.0')"],
@@ -65,7 +65,7 @@ def rtsp(video: Path, port: int, loops: int = 1) -> Iterator[str]:
     if check.returncode:
         pytest.fail("the RTSP tests need Debian's gir1.2-gst-rtsp-server-1.0, python3-gi and GStreamer's good, "
                     "bad and libav plugins (.ci/run installs them)")
-    proc = subprocess.Popen([python, str(HERE / "rtsp_server.py"), str(video), str(port), str(loops)],
+    proc = subprocess.Popen([python, str(HERE / "rtsp_server.py"), str(video), str(port)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert proc.stdout is not None and proc.stdout.readline().strip() == "ready", proc.stderr.read()

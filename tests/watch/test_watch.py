@@ -65,7 +65,8 @@ def test_a_folder_drop_reads_as_estimate_reads_the_file(phase2_video, reference,
 
 def test_rtsp_stream_reads_as_estimate_reads_the_file(phase2_video, reference, tmp_path):
     """gst-rtsp-server streams the file's H.264 in real time: the same frames, the same
-    numbers; the times come from the sender's wall clock (its RTCP reports)."""
+    numbers; the times come from the sender's wall clock (its RTCP reports) from the first
+    segment that ends after its first report (the first comes 1.5–3 s into the stream)."""
     with rtsp(phase2_video, free_port()) as url, watching(url, tmp_path / "w", crowns=BOXES, cfg=FAST) as w:
         rows = w.wait_rows(2, timeout_s=60, where=lambda r: r["n_trees"] > 0)
     _same(rows, reference, times=False)

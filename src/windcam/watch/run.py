@@ -146,11 +146,15 @@ def _segments(runs: Iterator[Run], spec, cfg: WatchConfig, start_utc: pd.Timesta
                     origin = t
                 size = (frame.width, frame.height)
                 for w in asm.push(pts, frame_images(frame)):
-                    sender_s = run.realtime() if clocks[-1] == "arrival" and w.index == 0 else None
+                    sender_s = run.realtime() if clocks[-1] == "arrival" else None
                     if sender_s is not None:
-                        # the sender's wall clock (RTCP), known by the end of the first segment
+                        # the sender's wall clock (RTCP), from the first segment that ends after its first
+                        # report; the segments before it keep their arrival times
                         origin = pd.Timestamp(sender_s + (asm.first_pts or 0.0), unit="s", tz="UTC")
                         clocks[-1] = RTCP
+                        if w.index:
+                            logger.info("%s: the sender's clock (RTCP) is known from segment %d on; the %d "
+                                        "before it are on the arrival clock", run.name, w.index + 1, w.index)
                     t0 = origin + pd.Timedelta(seconds=round(w.start_s - (asm.first_pts or 0.0), 6))  # to 1 µs
                     seg = segment_of(w, asm)
                     count += 1
