@@ -5,22 +5,33 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import os
 from collections.abc import Iterator
 
 from windcam.errors import ConfigError, WindcamError
 
-__all__ = ["SCHEDULER_TIMEOUT_S", "dask_client"]
+__all__ = ["SCHEDULER_TIMEOUT_S", "dask_client", "local_workers"]
 
 #: Seconds to wait for a Dask scheduler given by address.
 SCHEDULER_TIMEOUT_S = 10.0
 
+logger = logging.getLogger(__name__)
+
+
+def local_workers(workers: int, *, tasks: int | None = None, cores: int | None = None) -> int:
+    """The worker processes a local cluster starts for ``workers`` asked: at most one per
+    task (a worker takes one video at a time, so more would idle) and one per core (each
+    worker is one process of one thread: more only share the cores, a few hundred MB each)."""
+    cores = cores or os.cpu_count() or 1
+    return max(1, min(workers, cores, tasks if tasks is not None else workers))
+
 
 @contextlib.contextmanager
 def dask_client(workers: int | None, scheduler: str | None, *, error: type[WindcamError] = WindcamError,
-                what: str = "run") -> Iterator[object | None]:
-    """A Dask client (local cluster of ``workers``, or the scheduler at ``scheduler``), or
-    None to ``what`` in this process. An unreachable scheduler raises ``error`` within
-    :data:`SCHEDULER_TIMEOUT_S`."""
+                what: str = "run", tasks: int | None = None) -> Iterator[object | None]:
+    """A Dask client (local cluster of ``workers``, at most :func:`local_workers` of them for
+    ``tasks`` videos, or the scheduler at ``scheduler``), or None to ``what`` in this process.
+    An unreachable scheduler raises ``error`` within :data:`SCHEDULER_TIMEOUT_S`."""
     if workers is not None and workers < 1:
         raise ConfigError(f"workers = {workers}: give at least 1 worker (workers), or none to {what} in one process",
                           settings=("workers",))
@@ -39,7 +50,12 @@ def dask_client(workers: int | None, scheduler: str | None, *, error: type[Windc
         if scheduler:
             client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
         else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            asked = workers or 1  # not None here: no scheduler, so workers was given
+            n = local_workers(asked, tasks=tasks)
+            if n < asked:
+                logger.warning("workers = %d: starting %d (one per %s)", asked, n,
+                               "video" if tasks is not None and n == tasks else "core")
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                    dashboard_address=None,
                                    # a worker's shutdown races (a heartbeat to a scheduler already closed, on
                                    # a loaded machine) log ERRORs; a task's own failure reaches us through its

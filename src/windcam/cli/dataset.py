@@ -19,7 +19,8 @@ def dataset_build(
     out: Annotated[Optional[Path], typer.Option("--out", "-o",
                                                 help="Output folder (default: ./<config name>_dataset).")] = None,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1,
-                                                   help="Local Dask workers, one video each.")] = None,
+                                                   help="Local Dask workers, one video each (at most one per video and "
+                                                        "per core).")] = None,
     scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Running Dask scheduler address.")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Finish an interrupted build in --out.")] = False,
     strict: Annotated[bool, typer.Option("--strict", help="Stop at the first bad video.")] = False,

@@ -54,7 +54,8 @@ def estimate(
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an earlier estimate in --out whole.")
                          ] = False,
     workers: Annotated[Optional[int], typer.Option("--workers", min=1,
-                                                   help="Local Dask workers, one video each.")] = None,
+                                                   help="Local Dask workers, one video each (at most one per video and "
+                                                        "per core).")] = None,
     scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Running Dask scheduler address.")] = None,
 ) -> None:
     """Detect crowns, track them, estimate each tree's wind and fuse them (Algorithm 4.1)."""

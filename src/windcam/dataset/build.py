@@ -419,7 +419,7 @@ def _build(cfg: DatasetConfig, out: str | Path, *, base_dir: str | Path, cfg_tex
     errors: list[str] = []
     jobs = _plan_jobs(cfg, videos, base, strict, errors)
     work = out / ".work"
-    with dask_client(workers, scheduler, error=DatasetError, what="build") as client:
+    with dask_client(workers, scheduler, error=DatasetError, what="build", tasks=len(jobs)) as client:
         fresh = not out.exists()
         work.mkdir(parents=True, exist_ok=True)
         write_bytes_atomic(work / "build.json", json.dumps({"config_sha256": digest}).encode())

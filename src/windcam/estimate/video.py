@@ -358,7 +358,7 @@ def estimate_videos(videos: list[str | Path], out: str | Path, *, workers: int |
     if len({t.name for t in targets}) < len(targets):
         raise VideoError(f"several videos share a file name ({', '.join(sorted(p.name for p in paths))}); "
                          "each needs its own output folder: run them separately")
-    with dask_client(workers, scheduler, error=WindcamError, what="estimate") as client:
+    with dask_client(workers, scheduler, error=WindcamError, what="estimate", tasks=len(paths)) as client:
         if client is None:
             return [estimate_video(p, t, progress=progress, **kwargs) for p, t in zip(paths, targets, strict=True)]
         from dask.distributed import as_completed
