@@ -38,7 +38,7 @@ def test_a_huge_worker_count_starts_one_worker_per_video(monkeypatch, caplog):
 
     monkeypatch.setattr(dask.distributed, "LocalCluster", Cluster)
     monkeypatch.setattr(dask.distributed, "Client", Client)
-    with caplog.at_level(logging.WARNING), dask_client(10**12, None, what="estimate", tasks=2) as client:
+    with caplog.at_level(logging.INFO), dask_client(10**12, None, what="estimate", tasks=2) as client:
         assert client is not None
     assert started["n"] == min(2, os.cpu_count() or 1)
     assert f"workers = {10**12}: starting {started['n']}" in caplog.text

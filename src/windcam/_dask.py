@@ -52,9 +52,10 @@ def dask_client(workers: int | None, scheduler: str | None, *, error: type[Windc
         else:
             asked = workers or 1  # not None here: no scheduler, so workers was given
             n = local_workers(asked, tasks=tasks)
-            if n < asked:
-                logger.warning("workers = %d: starting %d (one per %s)", asked, n,
-                               "video" if tasks is not None and n == tasks else "core")
+            if n < asked:  # fewer videos than workers is ordinary; more workers than cores is worth a word
+                by_tasks = tasks is not None and n == tasks
+                logger.log(logging.INFO if by_tasks else logging.WARNING, "workers = %d: starting %d (one per %s)",
+                           asked, n, "video" if by_tasks else "core")
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                    dashboard_address=None,
                                    # a worker's shutdown races (a heartbeat to a scheduler already closed, on
