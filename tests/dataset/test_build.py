@@ -236,7 +236,7 @@ def test_bad_inputs_reported_and_skipped(sim_run, tree_video, tmp_path):
     shutil.copytree(sim / "station", folder / "station")
     raw = good.read_bytes()
     (folder / "videos" / "20240115T100000Z.mp4").write_bytes(raw[: len(raw) // 2])  # truncated copy
-    (folder / "videos" / "20240115T110000Z.mp4").write_bytes(os.urandom(5000))  # corrupt
+    (folder / "videos" / "20240115T110000Z.mp4").write_bytes(np.random.default_rng(1).bytes(5000))  # corrupt
     real = tree_video.read_bytes()
     (folder / "videos" / "tree_window.mp4").write_bytes(real)  # no time in the name
     (folder / "videos" / "20300101T000000Z.mp4").write_bytes(real)  # not covered by the station

@@ -72,6 +72,14 @@ def test_decoding_error_reaches_the_consumer(tmp_path):
         list(iter_frames(tmp_path / "cut.mp4", prefetch=4))
 
 
+def test_file_without_video_says_what_it_was_read_as(tmp_path):
+    path = tmp_path / "song.mp4"
+    path.write_text("[00:01.00]first line\n[00:02.50]second line\n")  # lyrics (LRC) under a video's name
+    for read in (probe, lambda p: list(iter_frames(p))):
+        with pytest.raises(VideoError, match=r"song\.mp4: no video stream \(read as LRC lyrics: 1 subtitle stream\)"):
+            read(path)
+
+
 @pytest.mark.parametrize("pix_fmt", ["yuv420p", "yuvj420p", "yuv444p", "nv12", "yuv420p9le", "yuv420p10le",
                                      "yuv422p10le", "yuv444p12le", "yuv420p14le", "yuv420p16le", "p010le", "gray",
                                      "gray10le", "rgb24", "yuyv422"])

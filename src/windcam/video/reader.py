@@ -40,11 +40,20 @@ def _open(path: str | Path) -> av.container.InputContainer:
         raise VideoError(f"{path}: cannot open video ({exc})") from None
 
 
+def _no_video_stream(c: av.container.InputContainer, name: str | Path) -> VideoError:
+    """The error for a container without a video stream, saying what FFmpeg read it as
+    (a corrupt file can probe as, e.g., LRC lyrics with one subtitle stream)."""
+    kinds = [s.type for s in c.streams]
+    found = ", ".join(f"{kinds.count(k)} {k} stream" + "s" * (kinds.count(k) > 1) for k in dict.fromkeys(kinds))
+    found = found or "no streams"
+    return VideoError(f"{name}: no video stream (read as {c.format.long_name or c.format.name}: {found})")
+
+
 def probe(path: str | Path) -> VideoInfo:
     """Stream facts without decoding."""
     with _open(path) as c:
         if not c.streams.video:
-            raise VideoError(f"{path}: no video stream")
+            raise _no_video_stream(c, path)
         if c.format.name == "image2" or c.format.name.endswith("_pipe"):
             raise VideoError(f"{path}: is a still image ({c.format.name}), not a video")
         s = c.streams.video[0]
@@ -198,7 +207,7 @@ def decode_container(c: av.container.InputContainer, name: str, *, threads: int 
     path = name
     try:
         if not c.streams.video:
-            raise VideoError(f"{path}: no video stream")
+            raise _no_video_stream(c, path)
         s = c.streams.video[0]
         s.thread_type = "AUTO"
         s.codec_context.thread_count = threads
