@@ -10,8 +10,12 @@ out="$(mkdir -p "${1:?usage: run.sh OUT_DIR}" && cd "$1" && pwd)"
 windcam="${WINDCAM:-windcam}"
 sim="$out/sim"
 [ -f "$sim/floor.json" ] || "$windcam" sim -c "$here/sim.yaml" --out "$sim" --overwrite
-mapfile -t videos < <(ls "$sim"/videos/*.mp4 | sort)  # named by their UTC start: chronological
-fit=("${videos[@]:0:10}"); val=("${videos[@]:10:5}"); test=("${videos[@]:15}")
+# the videos are named by their UTC start (YYYYMMDDTHHMMSSZ.mp4): the recording days, chronological
+mapfile -t days < <(ls "$sim"/videos/ | cut -c1-8 | sort -u)
+of_days() { for d in "$@"; do ls "$sim"/videos/"$d"T*.mp4; done; }
+mapfile -t fit < <(of_days "${days[@]:0:10}")
+mapfile -t val < <(of_days "${days[@]:10:5}")
+mapfile -t test < <(of_days "${days[@]:15}")
 station=(); for f in "$sim"/station/en_climate_hourly_*.csv; do station+=(--station "$f"); done
 estimate() {  # estimate OUT VIDEO... [options]: skipped when done
   local dest="$1"; shift

@@ -225,11 +225,12 @@ def test_sim_cli_config_and_flags(tmp_path, capsys):
 
     cfg = tmp_path / "sim.yaml"
     cfg.write_text("preset: phase1\ndays: 1\nminutes: 0.05\nwidth: 160\nheight: 96\nseed: 3\n")
-    code = main(["sim", "--config", str(cfg), "--size", "128x72", "--out", str(tmp_path / "o"),
-                 "--preview", str(tmp_path / "p.png")])
+    code = main(["sim", "--config", str(cfg), "--size", "128x72", "--sessions-per-day", "2", "--out",
+                 str(tmp_path / "o"), "--preview", str(tmp_path / "p.png")])
     assert code == 0
     scene = json.loads((tmp_path / "o" / "scene.json").read_text())
     assert scene["config"]["width"] == 128 and scene["config"]["minutes"] == 0.05
+    assert [s["day"] for s in scene["sessions"]] == [0, 0]
     assert (tmp_path / "p.png").is_file()
     cfg.write_text("preset: phase1\nminuts: 1\n")
     assert main(["sim", "--config", str(cfg), "--out", str(tmp_path / "x")]) == 2
@@ -282,3 +283,21 @@ def test_a_stations_exposure_scales_what_it_measures_and_nothing_else():
     assert plans == plans2
     a, b = station_record(cfg, plans, syn, offset), station_record(exposed, plans2, syn2, offset)
     np.testing.assert_allclose(b.hourly_raw.to_numpy(), 1.4 * a.hourly_raw.to_numpy(), rtol=1e-12)
+
+
+def test_sessions_per_day_film_one_day_at_distinct_hours(tmp_path):
+    cfg = SimConfig(preset="phase2", days=2, sessions_per_day=3, minutes=0.02, seed=5, width=192, height=108, fps=10,
+                    n_trees=2, vehicle_speed_mps=0, occluders_per_min=0, defocus_per_min=0)
+    result = run_sim(cfg, tmp_path / "s")
+    sessions = json.loads((result.out / "scene.json").read_text())["sessions"]
+    starts = [pd.Timestamp(v.name[:16]) for v in sorted(result.videos)]
+    assert len(starts) == 6 and len({s.date() for s in starts}) == 2
+    for day in {s.date() for s in starts}:
+        hours = [s.hour for s in starts if s.date() == day]
+        assert len(set(hours)) == 3 and all(9 <= h <= 16 for h in hours)
+    assert [s["session"] for s in sessions] == list(range(6)) and [s["day"] for s in sessions] == [0, 0, 0, 1, 1, 1]
+    # one station record per day, whatever the sessions: 144 ten-minute means each, every session's hour labelled
+    ten = read_station_files([result.out / "station" / "wind_10min.csv"]).data
+    assert len(ten) == 2 * 144 and ten.index.is_unique
+    hourly = read_station_files(result.station_files)
+    assert np.isfinite(hourly.at(pd.DatetimeIndex(starts))).all()

@@ -17,6 +17,8 @@ def sim(
         "--backdrop", help="photo preset: an image, or a video whose first frame is animated.")] = None,
     days: Annotated[Optional[int], typer.Option("--days", help="Recording days.")] = None,
     minutes: Annotated[Optional[float], typer.Option("--minutes", help="Minutes per session.")] = None,
+    sessions_per_day: Annotated[Optional[int], typer.Option(
+        "--sessions-per-day", help="Sessions per recording day, at distinct hours 09-16 UTC (default 1).")] = None,
     seed: Annotated[Optional[int], typer.Option("--seed", help="Random seed.")] = None,
     fps: Annotated[Optional[float], typer.Option("--fps", help="Frame rate (default 30 / 60).")] = None,
     size: Annotated[Optional[str], typer.Option("--size", help="WIDTHxHEIGHT, e.g. 1280x720.")] = None,
@@ -37,6 +39,7 @@ def sim(
 
     cfg = load_config(config, SimConfig) if config else SimConfig()
     flags: dict[str, object] = {"preset": preset, "backdrop": backdrop, "days": days, "minutes": minutes,
+                                "sessions_per_day": sessions_per_day,
                                 "seed": seed, "fps": fps, "turbulence_intensity": ti, "n_trees": trees,
                                 "start_date": start_date}
     if size is not None:

@@ -54,7 +54,9 @@ class SimConfig(StageConfig):
                            "a real still (backdrop).")
     backdrop: Path | None = Field(None, description="photo preset: an image, or a video whose first frame is used.")
     days: int = Field(3, ge=1, le=2000, description="Recording days (non-consecutive, across the season).")
-    minutes: float = Field(3.0, gt=0, le=240, description="Length of each day's session, minutes.")
+    minutes: float = Field(3.0, gt=0, le=240, description="Length of each session, minutes.")
+    sessions_per_day: int = Field(1, ge=1, le=8, description="Sessions on each recording day, each at its own hour "
+                                  "(09–16 UTC) with its own scene and look: a webcam filming through the day.")
     seed: int = Field(42, ge=0, description="Seed of every random choice.")
     fps: float | None = Field(None, gt=0, le=240, description="Frame rate; default: drawn per session from "
                                                              "randomize.fps (or 30 / 60 with randomize off).")

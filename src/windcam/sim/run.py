@@ -58,7 +58,8 @@ __all__ = ["DayPlan", "SimResult", "Synoptic", "build_scene", "compute_floor", "
 
 @dataclass(frozen=True)
 class DayPlan:
-    """One recording day: its date, mean wind, leaf density and session start (UTC)."""
+    """One recording session: its index (every session's own), its day's date, mean wind
+    and leaf density, and its start (UTC)."""
 
     index: int
     date: dt.date
@@ -68,7 +69,8 @@ class DayPlan:
 
 
 def plan_days(cfg: SimConfig) -> list[DayPlan]:
-    """Non-consecutive days across the season, means spanning the configured range."""
+    """Non-consecutive days across the season, means spanning the configured range; each
+    day's ``sessions_per_day`` sessions start at distinct hours of 09–16 UTC, in order."""
     rng = rng_for(cfg.seed, 1)
     n = cfg.days
     span = (cfg.end_date - cfg.start_date).days + 1
@@ -87,14 +89,16 @@ def plan_days(cfg: SimConfig) -> list[DayPlan]:
     means = rng.permutation(means) * rng.uniform(0.95, 1.05, n)
     d0, d1 = cfg.leaf_density_range
     dens = np.linspace(d0, d1, n) if n > 1 else np.array([d1])
-    plans = []
+    plans: list[DayPlan] = []
     for k in range(n):
         day = cfg.start_date + dt.timedelta(days=int(offsets[k]))
-        hour = int(rng.integers(9, 17))
-        # started near the top of the hour, as in the seed's protocol (§3.2.1)
-        start = pd.Timestamp(dt.datetime(day.year, day.month, day.day, hour), tz="UTC") + pd.Timedelta(
-            seconds=int(rng.integers(0, 240)))
-        plans.append(DayPlan(k, day, float(means[k]), float(dens[k]), start))
+        per_day = cfg.sessions_per_day
+        hours = [int(rng.integers(9, 17))] if per_day == 1 else sorted(rng.choice(8, per_day, replace=False) + 9)
+        for hour in hours:
+            # started near the top of the hour, as in the seed's protocol (§3.2.1)
+            start = pd.Timestamp(dt.datetime(day.year, day.month, day.day, int(hour)), tz="UTC") + pd.Timedelta(
+                seconds=int(rng.integers(0, 240)))
+            plans.append(DayPlan(len(plans), day, float(means[k]), float(dens[k]), start))
     return plans
 
 
@@ -170,7 +174,7 @@ def station_record(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_h
     rec_days = {p.date for p in plans}
     # continuous 1 Hz records for the recording days (UTC days)
     day_records: dict[dt.date, tuple[np.ndarray, np.ndarray]] = {}
-    for p in plans:
+    for p in {p.date: p for p in reversed(plans)}.values():  # each day once, by its first session
         t0 = pd.Timestamp(p.date, tz="UTC").value // 10**9
         t = t0 + np.arange(86400, dtype=float)
         u = syn.at(t) * _station_factor(cfg, t)
@@ -208,7 +212,7 @@ def station_record(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_h
                             index=pd.DatetimeIndex(hours, name="time_utc").as_unit("ns"))
         hourly[(year, month)] = WindSeries(data=data, station=info)
     frames = []
-    for p in plans:
+    for p in {p.date: p for p in plans}.values():
         t, rec = day_records[p.date]
         means = rec.reshape(-1, 600).mean(axis=1)
         ends = pd.Timestamp(p.date, tz="UTC") + pd.to_timedelta(np.arange(1, means.size + 1) * 600, unit="s")
@@ -333,6 +337,7 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
     yolo = _YoloExport(Path(export_yolo), plans, cfg.split) if export_yolo else None
     previews: list[tuple[np.ndarray, pd.DataFrame]] = []
     videos, truths, sessions, windows = [], [], [], []
+    day_of = {d: i for i, d in enumerate(dict.fromkeys(p.date for p in plans))}  # the recording day's ordinal
     total = sum(int(round(cfg.minutes * 60 * session_look(cfg, p).fps)) for p in plans)
     done = 0
     for plan in plans:
@@ -371,7 +376,7 @@ def run_sim(cfg: SimConfig, out: str | Path, *, export_yolo: str | Path | None =
         windows.append(w)
         videos.append(video_path)
         truths.append(truth_path)
-        sessions.append(spec.__dict__ | {"day": plan.index, "date": plan.date.isoformat(),
+        sessions.append(spec.__dict__ | {"session": plan.index, "day": day_of[plan.date], "date": plan.date.isoformat(),
                                          "day_mean_kmh": round(plan.mean_kmh, 4),
                                          "leaf_density": round(plan.leaf_density, 4)})
         logger.info("%s: %d frames, %d trees", spec.video, scene.n_frames, len(scene.trees))
