@@ -90,9 +90,9 @@ def plan_days(cfg: SimConfig) -> list[DayPlan]:
     d0, d1 = cfg.leaf_density_range
     dens = np.linspace(d0, d1, n) if n > 1 else np.array([d1])
     plans: list[DayPlan] = []
+    per_day = cfg.sessions_per_day
     for k in range(n):
         day = cfg.start_date + dt.timedelta(days=int(offsets[k]))
-        per_day = cfg.sessions_per_day
         hours = [int(rng.integers(9, 17))] if per_day == 1 else sorted(rng.choice(8, per_day, replace=False) + 9)
         for hour in hours:
             # started near the top of the hour, as in the seed's protocol (§3.2.1)
@@ -171,10 +171,12 @@ def station_record(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_h
                        source_format="windcam-sim")
     ti = st.turbulence_intensity
     hourly: dict[tuple[int, int], WindSeries] = {}
-    rec_days = {p.date for p in plans}
     # continuous 1 Hz records for the recording days (UTC days)
     day_records: dict[dt.date, tuple[np.ndarray, np.ndarray]] = {}
-    for p in {p.date: p for p in reversed(plans)}.values():  # each day once, by its first session
+    first_of_day: dict[dt.date, DayPlan] = {}
+    for p in plans:
+        first_of_day.setdefault(p.date, p)
+    for p in first_of_day.values():  # each day once, its turbulence drawn by its first session
         t0 = pd.Timestamp(p.date, tz="UTC").value // 10**9
         t = t0 + np.arange(86400, dtype=float)
         u = syn.at(t) * _station_factor(cfg, t)
@@ -196,7 +198,7 @@ def station_record(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_h
         values = np.maximum(u * (1 + ti * unit), 0.0).mean(axis=1)
         for i, h in enumerate(hours):
             d = (h - pd.Timedelta(seconds=1)).date()
-            if d in rec_days:  # use the continuous record, consistent with the 10-minute file
+            if d in day_records:  # use the continuous record, consistent with the 10-minute file
                 t, rec = day_records[d]
                 j = int(h.value // 10**9 - t[0])
                 if j - avg_s >= 0:
@@ -212,10 +214,9 @@ def station_record(cfg: SimConfig, plans: list[DayPlan], syn: Synoptic, offset_h
                             index=pd.DatetimeIndex(hours, name="time_utc").as_unit("ns"))
         hourly[(year, month)] = WindSeries(data=data, station=info)
     frames = []
-    for p in {p.date: p for p in plans}.values():
-        t, rec = day_records[p.date]
+    for day, (_, rec) in day_records.items():
         means = rec.reshape(-1, 600).mean(axis=1)
-        ends = pd.Timestamp(p.date, tz="UTC") + pd.to_timedelta(np.arange(1, means.size + 1) * 600, unit="s")
+        ends = pd.Timestamp(day, tz="UTC") + pd.to_timedelta(np.arange(1, means.size + 1) * 600, unit="s")
         frames.append(pd.DataFrame({"wind_kmh": np.round(means, 1), "gust_kmh": np.nan, "dir_deg": np.nan,
                                     "flag": np.full(means.size, "", dtype=object)},
                                    index=pd.DatetimeIndex(ends, name="time_utc").as_unit("ns")))
