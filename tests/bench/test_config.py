@@ -39,15 +39,16 @@ def test_classifier_loss_options_reach_the_classifier_only_and_rerun_only_it(tmp
     from windcam.bench.stages import STAGES, BenchContext, _train_cfg
 
     path = tmp_path / "bench.yaml"
-    path.write_text("train:\n  classifier_class_weights: balanced\n  classifier_ordinal_sigma_bins: 1.0\n")
+    path.write_text("train:\n  classifier_class_weights: balanced\n  classifier_ordinal_sigma_bins: 1.0\n"
+                    "  classifier_augment: [hflip, reverse]\n")
     cfg, seed = load_bench_config("tiny", path), load_bench_config("tiny")
     ctx = BenchContext(cfg, tmp_path)
     clf = _train_cfg(ctx, tmp_path, "phase1-cnn", "classification")
     reg = _train_cfg(ctx, tmp_path, "phase1-cnn", "regression")
-    assert (clf.class_weights, clf.ordinal_sigma_bins) == ("balanced", 1.0)
-    assert (reg.class_weights, reg.ordinal_sigma_bins) == ("none", None)
+    assert (clf.class_weights, clf.ordinal_sigma_bins, clf.augment) == ("balanced", 1.0, ["hflip", "reverse"])
+    assert (reg.class_weights, reg.ordinal_sigma_bins, reg.augment) == ("none", None, [])
     seed_clf = _train_cfg(BenchContext(seed, tmp_path), tmp_path, "phase1-cnn", "classification")
-    assert (seed_clf.class_weights, seed_clf.ordinal_sigma_bins) == ("none", None)  # the seed's loss by default
+    assert (seed_clf.class_weights, seed_clf.ordinal_sigma_bins, seed_clf.augment) == ("none", None, [])  # the seed's
     new, old = stage_keys(STAGES, cfg.model_dump()), stage_keys(STAGES, seed.model_dump())
     changed = {name for name in new if new[name] != old[name]}
     assert "train-classifier" in changed and not changed & {"train-regressor", "grid", "train-motion"}

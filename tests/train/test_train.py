@@ -219,3 +219,16 @@ def test_a_fine_tune_that_only_gets_worse_hands_back_its_parent(tiny_flow_datase
     assert result.best_row == result.init_val and all(h["val_mae_kmh"] > result.init_val["val_mae_kmh"]
                                                        for h in result.history)
     assert not np.array_equal(_weights(tmp_path / "ft" / "last.safetensors")["head.weight"], parent["head.weight"])
+
+
+def test_augmented_training_is_deterministic_and_trains_on_other_inputs(tiny_flow_dataset, tmp_path):
+    cfg = TrainConfig(dataset=str(tiny_flow_dataset), model="motion-cnn", max_epochs=2, augment=["hflip", "reverse"],
+                      **FAST)
+    train(cfg, tmp_path / "a")
+    train(cfg, tmp_path / "b")
+    train(cfg.model_copy(update={"augment": []}), tmp_path / "plain")
+    a, b, plain = (_weights(tmp_path / r / "last.safetensors") for r in ("a", "b", "plain"))
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    assert not np.array_equal(a["head.weight"], plain["head.weight"])
+    with pytest.raises(ValueError, match="hflip"):
+        TrainConfig(dataset="d", augment=["vflip"])

@@ -19,6 +19,7 @@ from windcam.config import StageConfig, validate_config
 from windcam.errors import ConfigError
 from windcam.estimate.config import EstimateConfig
 from windcam.sim.config import SimConfig
+from windcam.train.augment import Augmentation
 from windcam.train.config import GRID_TABLE_A3, TrainConfig
 
 __all__ = ["SIZES", "BenchConfig", "load_bench_config"]
@@ -48,6 +49,9 @@ class TrainSection(StageConfig):
     classifier_ordinal_sigma_bins: float | None = Field(
         TrainConfig.model_fields["ordinal_sigma_bins"].default, gt=0, le=4,
         description="The Phase-1 classifier's ordinal_sigma_bins (windcam train; none: one-hot targets, the seed's).")
+    classifier_augment: list[Augmentation] = Field(
+        list(TrainConfig.model_fields["augment"].default),
+        description="The Phase-1 classifier's augment (windcam train; []: the clips as cut, the seed's).")
 
 
 class GridSection(StageConfig):

@@ -121,8 +121,8 @@ def _train_cfg(ctx: BenchContext, dataset: Path, model: str, task: str, *, max_e
 
     t = ctx.cfg.train
     epochs = max_epochs or (t.max_epochs_motion if model.startswith("motion-cnn") else t.max_epochs_phase1)
-    loss = ({"class_weights": t.classifier_class_weights, "ordinal_sigma_bins": t.classifier_ordinal_sigma_bins}
-            if task == "classification" else {})
+    loss = ({"class_weights": t.classifier_class_weights, "ordinal_sigma_bins": t.classifier_ordinal_sigma_bins,
+             "augment": t.classifier_augment} if task == "classification" else {})
     return TrainConfig(dataset=str(dataset.resolve()), model=model, task=task, threads=t.threads,
                        device=t.device, epoch_clips=t.epoch_clips, max_epochs=epochs, **loss)
 
@@ -331,7 +331,8 @@ STAGES: list[Stage] = [
           "the same clips with the seed's per-clip min-max flow"),
     Stage("dataset-phase2", ("phase2.split", "phase1_data.clip.clip_s"), ("sim-phase2-fixed",), _dataset_phase2,
           "Phase-2 days: detector / validation / test (Table 4.5)"),
-    Stage("train-classifier", _TRAIN_PHASE1 + ("train.classifier_class_weights", "train.classifier_ordinal_sigma_bins"),
+    Stage("train-classifier", _TRAIN_PHASE1 + ("train.classifier_class_weights", "train.classifier_ordinal_sigma_bins",
+                                               "train.classifier_augment"),
           ("dataset-phase1",), _train_classifier,
           "phase1-cnn classifier, test evaluation"),
     Stage("train-regressor", _TRAIN_PHASE1, ("dataset-phase1",), _train_regressor,

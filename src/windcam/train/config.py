@@ -7,6 +7,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from windcam.config import StageConfig
+from windcam.train.augment import AUGMENTATIONS, Augmentation
 
 __all__ = ["GRID_TABLE_A3", "GridConfig", "TrainConfig"]
 
@@ -68,6 +69,10 @@ class TrainConfig(StageConfig):
     freeze_stem: bool = Field(False, description="Fine-tuning: keep conv 1 (the 7×7 stem reading the frames and "
                                                  "the flow channel) at the init model's weights; only the layers "
                                                  "above it learn.")
+    augment: list[Augmentation] = Field(
+        [], description="Label-preserving augmentation of the training clips, each applied to a random half of "
+                        "every batch: " + "; ".join(f"{k}: {v}" for k, v in AUGMENTATIONS.items())
+                        + ". Not in the seed's recipe; default none.")
 
     @model_validator(mode="after")
     def _task_fits(self) -> TrainConfig:

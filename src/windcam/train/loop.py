@@ -28,6 +28,7 @@ from windcam.models import build_model, model_entry, parameter_count
 from windcam.models.checkpoint import Checkpoint, load_checkpoint, package_versions, save_checkpoint
 from windcam.models.inputs import Norm, bin_centres_kmh
 from windcam.progress import Progress, ProgressUpdate
+from windcam.train.augment import augment_batch
 from windcam.train.config import TrainConfig
 from windcam.train.data import ClipDataset, dataset_clip_spec, read_norm
 from windcam.train.losses import balanced_class_weights, classification_loss
@@ -174,8 +175,12 @@ class _Run:
         torch.manual_seed(self.cfg.seed * 100003 + epoch)  # dropout of this epoch
         order = epoch_order(len(self.train_ds), self.cfg.epoch_clips, seed=self.cfg.seed, epoch=epoch)
         self.model.train()
+        draws = torch.Generator().manual_seed(self.cfg.seed * 100019 + epoch)  # which clips are augmented
+        n_frames = self.in_channels - (self.norm.flow_mean is not None)
         total, n, t0 = 0.0, 0, time.perf_counter()
         for x, y in self._loader(self.train_ds, order):
+            if self.cfg.augment:
+                x = augment_batch(x, self.cfg.augment, n_frames=n_frames, generator=draws)
             x, y = x.to(self.device), y.to(self.device)
             self.opt.zero_grad(set_to_none=True)
             loss = self.loss_fn(self.model(x), y)
