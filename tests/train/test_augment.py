@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from typing import get_args
+
 import numpy as np
 import pytest
 import torch
 
-from windcam.train.augment import augment_batch
+from windcam.train.augment import AUGMENTATIONS, Augmentation, augment_batch
 
 
 def _batch(n=64, frames=5, flow=True, seed=0):
@@ -56,3 +58,7 @@ def test_no_ops_returns_the_batch_and_bad_arguments_are_refused():
     with pytest.raises(ValueError, match="n_frames 7"):
         augment_batch(x, ["reverse"], n_frames=7, generator=_draws())
 
+
+
+def test_every_augmentation_is_described():
+    assert list(AUGMENTATIONS) == list(get_args(Augmentation))

@@ -10,7 +10,7 @@ caller's generator, so that a run stays deterministic.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, get_args
 
 if TYPE_CHECKING:
     import torch
@@ -18,7 +18,7 @@ if TYPE_CHECKING:
 __all__ = ["AUGMENTATIONS", "Augmentation", "augment_batch"]
 
 Augmentation = Literal["hflip", "reverse"]
-#: What each augmentation does, for the config's documentation.
+#: What each of :data:`Augmentation` does, for the config's documentation.
 AUGMENTATIONS: dict[str, str] = {
     "hflip": "mirror the clip left to right (its flow channel too)",
     "reverse": "play the clip's frames backwards (the flow channel, a mean over the frame pairs, stays)",
@@ -47,31 +47,19 @@ def augment_batch(x: torch.Tensor, ops: Sequence[str], *, n_frames: int,
     """
     import torch
 
-    unknown = sorted(set(ops) - set(AUGMENTATIONS))
+    unknown = sorted(set(ops) - set(get_args(Augmentation)))
     if unknown:
-        raise ValueError(f"unknown augmentation {unknown[0]!r}: expected one of {', '.join(AUGMENTATIONS)}")
+        raise ValueError(f"unknown augmentation {unknown[0]!r}: expected one of {', '.join(get_args(Augmentation))}")
     if not 1 <= n_frames <= x.shape[1]:
         raise ValueError(f"n_frames {n_frames}: the batch has {x.shape[1]} channels")
     for op in ops:
         pick = torch.rand(x.shape[0], generator=generator) < 0.5
         if not pick.any():
             continue
-        x = x.clone()
-        x[pick] = _APPLY[op](x[pick], n_frames)
+        x, sel = x.clone(), x[pick]
+        if op == "hflip":
+            sel = torch.flip(sel, dims=(3,))
+        else:
+            sel[:, :n_frames] = torch.flip(sel[:, :n_frames], dims=(1,))
+        x[pick] = sel
     return x
-
-
-def _hflip(x: torch.Tensor, n_frames: int) -> torch.Tensor:
-    import torch
-
-    return torch.flip(x, dims=(3,))
-
-
-def _reverse(x: torch.Tensor, n_frames: int) -> torch.Tensor:
-    import torch
-
-    x[:, :n_frames] = torch.flip(x[:, :n_frames], dims=(1,))
-    return x
-
-
-_APPLY = {"hflip": _hflip, "reverse": _reverse}
