@@ -2,7 +2,10 @@
 (5 minutes on 2 cores), a rerun with nothing changed (every stage cached) against the
 first run, and the per-stage breakdown.
 
-    python benchmarks/bench_bench.py [--size tiny]
+    python benchmarks/bench_bench.py [--size tiny] [--config bench.yaml]
+
+``--config`` replaces values of the preset (as ``windcam bench --config``; the smoke test
+shrinks ``tiny`` further with it).
 """
 
 from __future__ import annotations
@@ -20,12 +23,13 @@ from windcam.bench import load_bench_config, run_bench
 BUDGET_S = {"tiny": 300.0, "cpu": 3 * 3600.0}
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--size", default="tiny", choices=list(BUDGET_S))
-    args = ap.parse_args()
+    ap.add_argument("--config", type=Path, default=None, help="YAML replacing values of the preset")
+    args = ap.parse_args(argv)
     print(f"machine: {machine()}")
-    cfg = load_bench_config(args.size)
+    cfg = load_bench_config(args.size, args.config)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         first = run_bench(cfg, Path(tmp) / "run", size=args.size)

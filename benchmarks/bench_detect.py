@@ -10,7 +10,9 @@ the shipped model's own size (320, rectangular: 192×320):
 Target: the ONNX path no slower than Ultralytics' predict timed in the same run (the ratio
 onnx / yolo is printed; below 1 is faster). Frames: a simulated ``phase2`` scene.
 
-    python benchmarks/bench_detect.py [--weights default] [--repeat 5]
+    python benchmarks/bench_detect.py [--weights default] [--repeat 5] [--size 1280x720]
+
+``--size`` sets the simulated frames' size (the smoke test: 320x180).
 """
 
 from __future__ import annotations
@@ -29,14 +31,14 @@ from windcam.detect import DetectConfig, open_detector, resolve_weights
 THREADS = 2
 
 
-def sim_frames(n: int = 8) -> list[np.ndarray]:
+def sim_frames(n: int = 8, width: int = 1280, height: int = 720) -> list[np.ndarray]:
     import av
 
     from windcam.sim.config import SimConfig
     from windcam.sim.run import run_sim
 
     with tempfile.TemporaryDirectory() as tmp:
-        cfg = SimConfig(preset="phase2", days=1, minutes=n / 600, fps=10, width=1280, height=720, seed=11,
+        cfg = SimConfig(preset="phase2", days=1, minutes=n / 600, fps=10, width=width, height=height, seed=11,
                         start_date="2024-06-01", end_date="2024-06-02")
         result = run_sim(cfg, Path(tmp) / "sim")
         with av.open(str(result.videos[0])) as c:
@@ -52,15 +54,17 @@ def per_frame_ms(detector, frames: list[np.ndarray], *, batch: int, repeat: int)
     return best_of(run, repeat=repeat) / len(frames) * 1000
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--weights", default="default")
     ap.add_argument("--repeat", type=int, default=3)
-    args = ap.parse_args()
-    frames = sim_frames()
+    ap.add_argument("--size", default="1280x720", help="frame size, WxH")
+    args = ap.parse_args(argv)
+    width, height = (int(v) for v in args.size.split("x"))
+    frames = sim_frames(width=width, height=height)
     _, pt = resolve_weights(args.weights, "yolo")
     _, onnx = resolve_weights(args.weights, "onnx")
-    print(f"machine: {machine()}, {THREADS} threads; {len(frames)} frames 1280x720")
+    print(f"machine: {machine()}, {THREADS} threads; {len(frames)} frames {width}x{height}")
     print("| input | yolo (Ultralytics predict) | onnx batch 1 | onnx batch 8 | onnx b1 / yolo | vegetation |")
     print("| --- | --- | --- | --- | --- | --- |")
     veg = per_frame_ms(open_detector("vegetation"), frames, batch=1, repeat=args.repeat)

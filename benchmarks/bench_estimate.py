@@ -9,7 +9,7 @@ the same video with per-segment SORT (``crowns.mode: sort``, the seed's route: t
 baseline of the ratio), and a moving vehicle (camera auto: no still map, so SORT reuses the
 survey's detections and detects the other frames).
 
-    python benchmarks/bench_estimate.py [--model default] [--detector default] [--seconds 32.4]
+    python benchmarks/bench_estimate.py [--model default] [--detector default] [--seconds 32.4] [--sizes 1280x720]
 
 "open" is the wall time outside the stages (importing, opening the models, probing the
 video): a fixed cost per video, so a short clip understates the steady-state factor.
@@ -35,19 +35,22 @@ STAGES = ("survey", "decode", "detect", "track", "crop", "flow", "cnn", "write")
 RUNS = (("fixed, SORT (baseline)", 0.0, "sort"), ("fixed, crown map", 0.0, "map"), ("vehicle 6 m/s, auto", None, "map"))
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--model", default="default", help="motion model: default (shipped, ONNX Runtime), "
                                                        ".safetensors or .onnx")
     ap.add_argument("--detector", default="default")
     ap.add_argument("--seconds", type=float, default=32.4, help="video length (12 segments of 2.7 s)")
     ap.add_argument("--no-video", action="store_true", help="skip annotated.mp4")
-    args = ap.parse_args()
+    ap.add_argument("--sizes", default="1280x720,1920x1080", help="frame sizes, WxH[,WxH…] (the smoke test: "
+                                                                  "320x180 with --seconds 2.7)")
+    args = ap.parse_args(argv)
     backend, path = resolve_motion_model(args.model)
     print(f"machine: {machine()}, 2 threads; detector {args.detector}, model {path} ({backend})")
     print("| video | route | video s | wall s | real-time factor | ÷ SORT | " + " | ".join(STAGES) + " | open |")
     print("| --- | --- | --- | --- | --- | --- | " + " | ".join("---" for _ in STAGES) + " | --- |")
-    for w, h in ((1280, 720), (1920, 1080)):
+    sizes = [tuple(int(v) for v in size.split("x")) for size in args.sizes.split(",")]
+    for w, h in sizes:
         with tempfile.TemporaryDirectory() as tmp:
             base = None
             for label, speed, mode in RUNS:
@@ -60,8 +63,8 @@ def main() -> None:
                 video = sorted((sim / "videos").glob("*.mp4"))[0]
                 est = EstimateConfig.model_validate({"threads": 2, "crowns": {"mode": mode}})
                 t0 = time.perf_counter()
-                result = estimate_video(video, Path(tmp) / "out", model=path, detector=args.detector, backend=backend,
-                                        cfg=est, annotate=not args.no_video)
+                result = estimate_video(video, Path(tmp) / f"out_{mode}_{speed}", model=path, detector=args.detector,
+                                        backend=backend, cfg=est, annotate=not args.no_video)
                 wall = time.perf_counter() - t0
                 base = wall if mode == "sort" else base
                 s = result.seconds

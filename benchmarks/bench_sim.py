@@ -8,7 +8,9 @@ alone of the same frames (rendered beforehand into memory).
 Target (issue #9): >= 40 fps for phase2 at 1280x720 with 8 trees and a moving background
 on one core, deblocked preset.
 
-    python benchmarks/bench_sim.py [--seconds 8]
+    python benchmarks/bench_sim.py [--seconds 8] [--sizes 1280x720,640x360]
+
+(the smoke test: ``--seconds 0.2 --sizes 320x180``).
 """
 
 from __future__ import annotations
@@ -64,10 +66,12 @@ def bench(preset: str, width: int, height: int, seconds: float, tmp: Path) -> di
             "mb": path.stat().st_size / 1e6}
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seconds", type=float, default=8.0)
-    args = parser.parse_args()
+    parser.add_argument("--sizes", default="1280x720,640x360", help="frame sizes, WxH[,WxH…]")
+    args = parser.parse_args(argv)
+    sizes = [tuple(int(v) for v in size.split("x")) for size in args.sizes.split(",")]
     cv2.setNumThreads(1)
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
@@ -76,7 +80,7 @@ def main() -> None:
           f"{'ratio':>6} {'MB':>6}")
     with tempfile.TemporaryDirectory() as tmp:
         for preset in ("phase1", "phase2"):
-            for w, h in ((1280, 720), (640, 360)):
+            for w, h in sizes:
                 r = bench(preset, w, h, args.seconds, Path(tmp))
                 flag = ""
                 if preset == "phase2" and w == 1280:

@@ -4,6 +4,7 @@ its training data, its sha256). ``tests/models/test_provenance.py`` checks the d
 
     python benchmarks/provenance.py                      # every asset, as committed
     python benchmarks/provenance.py motion OUT/           # after rebuilding one (benchmarks/rebuild.sh)
+    python benchmarks/provenance.py --into DIR            # the records into DIR, not beside the assets
 
 Without ``OUT/`` the record of an existing file names the commit that last changed it, and
 its data digest is that of its *recipe* at that commit (the data is rendered from those
@@ -94,8 +95,9 @@ def data_digest(folder: Path) -> dict:
     return {"sha256": h.hexdigest(), "files": len(files), "what": f"every file of the training data ({folder.name}/)"}
 
 
-def record(name: str, out: Path | None = None) -> list[Path]:
-    """Write the provenance of asset ``name``'s files; returns the JSON paths."""
+def record(name: str, out: Path | None = None, into: Path | None = None) -> list[Path]:
+    """Write the provenance of asset ``name``'s files (beside each, or into the folder
+    ``into``); returns the JSON paths."""
     spec = RECIPES[name]
     written = []
     for rel in spec["files"]:
@@ -111,7 +113,7 @@ def record(name: str, out: Path | None = None) -> list[Path]:
                                          "with fixed seeds; the rendered data was not kept)"}
         doc = {"file": rel, "sha256": sha256_file(path), "bytes": path.stat().st_size, "git_commit": commit,
                "command": spec["command"], "recipe": recipe, "training_data": data}
-        target = path.with_name(path.name + ".provenance.json")
+        target = (into or path.parent) / (path.name + ".provenance.json")
         target.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
         written.append(target)
     return written
@@ -121,10 +123,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("name", nargs="?", choices=sorted(RECIPES), help="one asset (default: all, as committed)")
     ap.add_argument("out", nargs="?", type=Path, help="the rebuild's OUT/ folder (its training data is digested)")
+    ap.add_argument("--into", type=Path, help="write the records into this folder (default: beside each asset)")
     args = ap.parse_args(argv)
+    if args.into is not None:
+        args.into.mkdir(parents=True, exist_ok=True)
     for name in [args.name] if args.name else sorted(RECIPES):
-        for p in record(name, args.out):
-            print(p.relative_to(ROOT))
+        for p in record(name, args.out, args.into):
+            print(p.relative_to(ROOT) if p.resolve().is_relative_to(ROOT) else p)
     return 0
 
 

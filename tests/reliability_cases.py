@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import random
 import shutil
+import socket
 import subprocess
 import sys
 from collections.abc import Callable
@@ -24,6 +25,9 @@ DATA = ROOT / "tests" / "data"
 PG = DATA / "eccc" / "en_climate_hourly_BC_1096453_01-2022_P1H.csv"
 TREE = DATA / "video" / "tree_window.mp4"
 TIMEOUT_S = 120
+#: A failed start (a bad option, an unreadable source, a port in use) ends within this, s.
+FAILED_START_S = 5.0
+START = "2024-06-01T12:00:00Z"
 AT_LEAST_ONE = "Input should be greater than or equal to 1"
 
 
@@ -38,6 +42,7 @@ class Case:
     expect: str  # a fragment of the message (stdout or stderr)
     absent: tuple[str, ...] = ()  # paths (relative to the folder) that must not exist afterwards
     core: bool = False  # run on the core install (torch, torchvision, Ultralytics, onnx cannot be imported)
+    within_s: float = TIMEOUT_S  # the command ends within this many seconds (a failed start: 5)
 
 
 def _station(folder: Path) -> Path:
@@ -327,7 +332,104 @@ CASES: list[Case] = [
     Case("models", "`train`",
          lambda d: ["train", str(_gutted_dataset(d)), "--out", "r"], 1,
          "this needs torch, which comes with the [train] extra", ("r",), core=True),
+    # ---- issue #44: no confident number from a bad box or a frozen feed, nothing left by a failed start
+    Case("estimate", "a tiny crown box (2×2 px)",
+         lambda d: ["estimate", str(TREE), "--start-utc", START, "--crowns", "0,0,2,2", "--out", "e"], 2,
+         "crown box 0,0,2,2 is 2×2 px; the motion reader needs a crown at least 16 px on its smaller side",
+         ("e",), within_s=FAILED_START_S),
+    Case("estimate", "a crown box partly outside the frame",
+         lambda d: ["estimate", str(TREE), "--start-utc", START, "--crowns", "250,200,400,300", "--out", "e"], 2,
+         "crown box 250,200,400,300 reaches outside the 320×240 frame (--crowns): give a box inside it", ("e",),
+         within_s=FAILED_START_S),
+    Case("estimate", "a crown box with negative corners",
+         lambda d: ["estimate", str(TREE), "--start-utc", START, "--crowns=-50,-50,100,100", "--out", "e"], 2,
+         "crown box -50,-50,100,100 reaches outside the 320×240 frame", ("e",), within_s=FAILED_START_S),
+    Case("estimate", "a frozen feed (one frame repeated for 11 s)",
+         lambda d: ["estimate", str(_frozen_video(d)), "--no-video", "--out", "e"], 0,
+         "4 segments, 0 with an estimate (frozen view (the frames do not change: a stuck camera or a frozen "
+         "stream, or one sending fewer than 2 frames/s): 4)"),
+    Case("estimate", "`--lst-offset 99`",
+         lambda d: ["estimate", str(TREE), "--start-utc", START, "--station", str(_station(d)), "--lst-offset", "99",
+                    "--out", "e"], 2, "--lst-offset: lst_offset_h = 99.0 is out of range; allowed range is [-12, 14]",
+         ("e",), within_s=FAILED_START_S),
+    Case("estimate", "no start time and no station (times left blank, and said so)",
+         lambda d: ["estimate", str(TREE), "--no-video", "--out", "e"], 0,
+         "its UTC start is unknown (no time in its name, no start_utc given, no sidecar tree_window.json), so "
+         "segments.csv has no UTC times"),
+    Case("detection", "`detector frames --max 0`",
+         lambda d: ["detector", "frames", str(TREE), "--max", "0", "--out", "fr"], 2,
+         "--max must be at least 1 frame, got 0", ("fr",)),
+    Case("watch", "--crowns that is not a box",
+         lambda d: ["watch", str(TREE), "--crowns", "abc", "--out", "o"], 2, "crown 'abc' is not a box (--crowns)",
+         ("o",), within_s=FAILED_START_S),
+    Case("watch", "a tiny crown box",
+         lambda d: ["watch", str(TREE), "--crowns", "10,10,14,14", "--out", "o"], 2,
+         "crown box 10,10,14,14 is 4×4 px; the motion reader needs a crown at least 16 px", ("o",),
+         within_s=FAILED_START_S),
+    Case("watch", "an empty file",
+         lambda d: ["watch", str(_write(d, "cam.ts", "")), "--out", "o"], 1, "cam.ts: the file is empty", ("o",),
+         within_s=FAILED_START_S),
+    Case("watch", "an audio-only file",
+         lambda d: ["watch", str(_audio_file(d)), "--out", "o"], 1,
+         "no video stream (read as QuickTime / MOV: 1 audio stream)", ("o",), within_s=FAILED_START_S),
+    Case("watch", "an RTSP URL that nobody serves",
+         lambda d: ["watch", "rtsp://127.0.0.1:1/none", "--out", "o"], 1,
+         "rtsp://127.0.0.1:1/none: cannot open ([Errno 111] Connection refused", ("o",), within_s=FAILED_START_S),
+    Case("watch", "a camera device that does not exist",
+         lambda d: ["watch", "/dev/video9", "--out", "o"], 1, "/dev/video9: cannot open ([Errno 2] No such file",
+         ("o",), within_s=FAILED_START_S),
+    Case("watch", "--serve on a port in use",
+         lambda d: ["watch", str(TREE), "--serve", f"127.0.0.1:{_held_port()}", "--out", "o"], 2,
+         "cannot listen there (Address already in use)", ("o",), within_s=FAILED_START_S),
+    Case("watch", "--serve on an address that is not this machine's",
+         lambda d: ["watch", str(TREE), "--serve", "192.0.2.1:8000", "--out", "o"], 2,
+         "serve 192.0.2.1:8000: cannot listen there (Cannot assign requested address)", ("o",),
+         within_s=FAILED_START_S),
 ]
+
+
+#: Sockets the cases hold open while their command runs (a port in use).
+_HELD: list[socket.socket] = []
+
+
+def _held_port() -> int:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen(1)
+    _HELD.append(s)
+    return int(s.getsockname()[1])
+
+
+def _frozen_video(folder: Path) -> Path:
+    """tree_window.mp4's first frame repeated for 11 s at 30 fps (a stuck webcam), H.264."""
+    import av
+
+    from windcam.video.writer import VideoWriter
+
+    with av.open(str(TREE)) as c:
+        first = next(c.decode(video=0)).to_ndarray(format="rgb24")
+    path = folder / "20240601T120000Z.mp4"
+    with VideoWriter(path, width=first.shape[1], height=first.shape[0], fps=30) as w:
+        for _ in range(330):
+            w.write(first)
+    return path
+
+
+def _audio_file(folder: Path) -> Path:
+    """3 s of a 440 Hz tone in an MP4 with no video stream."""
+    import av
+    import numpy as np
+
+    path = folder / "20240601T120000Z.mp4"
+    with av.open(str(path), "w") as c:
+        s = c.add_stream("aac", rate=44100)
+        t = np.arange(44100 * 3) / 44100
+        tone = (0.2 * np.sin(2 * np.pi * 440 * t)).astype(np.float32)[None, :]
+        frame = av.AudioFrame.from_ndarray(tone, format="flt", layout="mono")
+        frame.sample_rate = 44100
+        for packet in [*s.encode(frame), *s.encode()]:
+            c.mux(packet)
+    return path
 
 
 def _plain_video(path: Path, seconds: float, bgr: tuple[int, int, int]) -> Path:
@@ -434,11 +536,68 @@ def _run(folder: Path, args: list[str], *, core: bool = False) -> subprocess.Com
 
 
 def run_case(case: Case, folder: Path) -> tuple[subprocess.CompletedProcess, str]:
-    """Set up and run one case in ``folder``; (the process, what the user saw in one string)."""
+    """Set up and run one case in ``folder``; (the process, what the user saw in one string).
+    The process's wall time, s, is ``proc.wall_s``; ``proc.new_out`` is the ``--out`` it was
+    asked to make where none was there before (None otherwise)."""
+    import time
+
     args = case.setup(folder)
-    proc = _run(folder, args, core=case.core)
+    out = folder / args[args.index("--out") + 1] if "--out" in args else None
+    try:
+        existed = out is not None and out.exists()
+        t0 = time.perf_counter()
+        proc = _run(folder, args, core=case.core)
+        proc.wall_s = time.perf_counter() - t0  # type: ignore[attr-defined]
+        # what a failed start must not leave: the --out it was asked to make
+        proc.new_out = out if out is not None and not existed else None  # type: ignore[attr-defined]
+    finally:
+        while _HELD:
+            _HELD.pop().close()
     text = (proc.stderr + " " + proc.stdout).translate({ord(c): " " for c in "╭─╮│╰╯┌┐└┘├┤┬┴┼"})
     return proc, " ".join(text.split())
+
+
+#: Cases that need a server, a browser or a long stream, tested where those are at hand:
+#: (kind, bad input, what the user sees, exit code, the test).
+ELSEWHERE = [
+    ("watch", "an HTTP camera that answers 404 at start",
+     "error: http://…/cam.ts: cannot open (… Server returned 404 Not Found …); check the address and that the camera "
+     "serves it, or keep trying (--retry-forever); nothing written", 1,
+     "tests/watch/test_outcomes.py::test_an_http_404_at_start_ends_at_once_and_leaves_nothing"),
+    ("watch", "a stream read once whose server then answers 404",
+     "error: …: the server refuses it (… 404 …); not retried: a wrong address does not start working; or keep "
+     "trying (--retry-forever); the rows read stay", 1,
+     "tests/watch/test_outcomes.py::test_a_server_that_refuses_after_a_drop_ends_the_watch"),
+    ("watch", "a stream lost for 6 s and back",
+     "rows `stream lost` from the end of the last segment to the new connection's first frame; WARNING: …: the "
+     "stream is back after 6.4 s lost (3 segment row(s) 'stream lost')", 0,
+     "tests/watch/test_watch.py::test_a_lost_stream_is_reconnected_and_the_gap_logged"),
+    ("watch", "a camera file that freezes halfway",
+     "rows `frozen view (the frames do not change: …)`; `4 segments: 2 with an estimate, 2 without (frozen view …: 2), "
+     "0 skipped (behind), 0 lost, 0 not read (--every)`", 0,
+     "tests/watch/test_outcomes.py::test_a_feed_that_freezes_halfway_is_counted_frozen"),
+    ("watch", "segments without a reading on the live page",
+     "a gap in the line (not a line across it), the axis in km/h, every outcome counted (they add up to the "
+     "segments) with the reasons", 0,
+     "tests/watch/test_outcomes.py::test_the_live_page_shows_unread_segments_as_gaps_with_its_unit"),
+    ("estimate", "a video that freezes halfway",
+     "segments after the freeze: `frozen view (…)`, no number; the summary counts them", 0,
+     "tests/estimate/test_video.py::test_a_feed_that_freezes_halfway_is_reported_frozen_from_then_on"),
+    ("estimate", "a detected crown smaller than 16 px",
+     "read, left out of the fusion (`trees.csv`: `small`); alone: `every tree smaller than the 16 px the reader "
+     "needs (min_crown_px)`; with other causes: `no tree to fuse: 1 smaller than …, 1 below c_min 0.4`", 0,
+     "tests/estimate/test_crowns.py::test_a_detected_crown_too_small_to_read_is_left_out_with_its_reason"),
+    ("estimate", "a report of one segment, with a calm reading read as 0",
+     "`1 segment of 2.7 s`; the plot keeps its axes and the point clear of them; metrics named in words, `–` "
+     "once for a missing interval; `Read as calm: 1 fused tree reading …`", 0,
+     "tests/estimate/test_report.py"),
+    ("benchmarks", "a benchmark script that no longer runs (bench_estimate.py crashed a whole round)",
+     "the smoke test of that script fails; a script without a smoke test fails the guard", 1,
+     "tests/test_benchmarks_smoke.py"),
+    ("docs", "a page naming a path of the development machine (the shared folder beside the clone, a work tree)",
+     "the docs test fails, naming the page and the path", 1,
+     "tests/test_docs.py::test_docs_name_no_path_of_the_development_machine"),
+]
 
 
 def write_table(path: Path) -> None:
@@ -448,8 +607,9 @@ def write_table(path: Path) -> None:
     for k, case in enumerate(CASES, 1):
         with tempfile.TemporaryDirectory() as tmp:
             proc, seen = run_case(case, Path(tmp))
-            shown = seen.replace(tmp + "/", "").replace(tmp, ".").replace("|", "\\|")
-            args = " ".join(Path(a).name if a.startswith(tmp) else a for a in proc.args[3:])
+            shown = (seen.replace(tmp + "/", "").replace(tmp, ".").replace(f"{ROOT}/", "")
+                     .replace("|", "\\|"))  # no path of the machine it ran on
+            args = " ".join(Path(a).name if a.startswith(tmp) else a.replace(f"{ROOT}/", "") for a in proc.args[3:])
         what = case.what + (" (core install)" if case.core else "")
         rows.append(f"| {k} | {case.group} | {what} | `windcam {args}` | {proc.returncode} | {shown[:420]} |")
     text = ("# Reliability: every bad input we know of\n\n"
@@ -459,7 +619,11 @@ def write_table(path: Path) -> None:
             "configuration; 130 after Ctrl-C and 143 after SIGTERM (both remove temporary files; a rerun or "
             "`--resume` completes).\n\n"
             "| # | kind | bad input | command | exit | what the user sees |\n| --- | --- | --- | --- | --- | --- |\n"
-            + "\n".join(rows) + "\n")
+            + "\n".join(rows) + "\n\n## Tested elsewhere\n\nCases that need a server, a browser or a long stream, "
+            "each with the test that checks it.\n\n| kind | bad input | what the user sees | exit | test |\n"
+            "| --- | --- | --- | --- | --- |\n"
+            + "\n".join(f"| {k} | {what} | {seen} | {code} | `{test}` |" for k, what, seen, code, test in ELSEWHERE)
+            + "\n")
     path.write_text(text, encoding="utf-8")
 
 

@@ -116,3 +116,17 @@ def test_api_reference_is_what_the_docstrings_say():
     proc = subprocess.run([sys.executable, str(ROOT / "docs" / "api.py"), "--check"], capture_output=True, text=True,
                           check=False)
     assert proc.returncode == 0, proc.stderr
+
+
+def _machine_paths(text: str) -> list[str]:
+    """Paths of a development machine a user's clone lacks: the shared folder beside the
+    repository, or an absolute path into a work tree."""
+    return re.findall(r"\.\./shared/\S*|/work/\S+", text)
+
+
+def test_docs_name_no_path_of_the_development_machine():
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+    found = {str(p.relative_to(ROOT)): _machine_paths(p.read_text(encoding="utf-8")) for p in pages}
+    assert {k: v for k, v in found.items() if v} == {}
+    assert _machine_paths("see `../shared/real/clip.mp4` or /work/main/tests/data/x.csv") == [
+        "../shared/real/clip.mp4`", "/work/main/tests/data/x.csv"]  # the check can fail

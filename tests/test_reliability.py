@@ -12,7 +12,7 @@ import time
 import pandas as pd
 import pytest
 
-from tests.reliability_cases import CASES, run_case
+from tests.reliability_cases import CASES, FAILED_START_S, run_case
 from windcam.io import TEMP_MARK
 
 
@@ -26,12 +26,26 @@ def test_bad_input(case, tmp_path):
     assert proc.returncode == case.code, seen
     assert case.expect in seen, seen
     assert "Traceback" not in proc.stderr
+    assert proc.wall_s <= case.within_s, f"took {proc.wall_s:.1f} s, more than {case.within_s:g} s"
     assert leftovers(tmp_path) == []
     for rel in case.absent:
         assert not (tmp_path / rel).exists(), rel
+    command = proc.args[3] if len(proc.args) > 3 else ""  # [python, -m|-c, module|code, command, …]
+    if case.code and command in ("estimate", "watch"):  # every failed start of the two: fast, and nothing left
+        assert proc.wall_s <= FAILED_START_S, f"a failed start took {proc.wall_s:.1f} s"
+        assert proc.new_out is None or not proc.new_out.exists(), f"a failed start left {proc.new_out}"
     if case.code:
         errors = [line for line in proc.stderr.splitlines() if line.startswith("error:")]
         assert len(errors) <= 1  # one line per error, never a wrapped paragraph
+
+
+def test_the_cases_tested_elsewhere_name_tests_that_exist():
+    from tests.reliability_cases import ELSEWHERE, ROOT
+
+    for _, _, _, _, test in ELSEWHERE:
+        path, _, name = test.partition("::")
+        assert (ROOT / path).is_file(), test
+        assert not name or f"def {name}(" in (ROOT / path).read_text(encoding="utf-8"), test
 
 
 def test_the_documented_table_lists_every_case():

@@ -37,7 +37,7 @@ def main() -> None:
     for k in ("accuracy", "random_baseline_accuracy", "accuracy_minus_baseline", "macro_f1"):
         print(f"| {k} | {fmt(c[k])} |")
     acc, base = c["accuracy"]["value"], c["random_baseline_accuracy"]["value"]
-    print(f"| accuracy ÷ baseline | {acc / base:.2f} |")
+    print(f"| accuracy ÷ baseline | {acc / base:.2f} |" if base else "| accuracy ÷ baseline | – (the baseline is 0) |")
     print(f"\n## Regression (test, {r['n']} clips; intervals: {reg['resampling']})\n")
     print("| metric | value (95 % interval) |\n| --- | --- |")
     for k in ("mae_kmh", "baseline_mae_kmh", "mae_minus_baseline_kmh", "mae_over_baseline", "rmse_kmh", "r2",

@@ -13,6 +13,8 @@ skipped (behind) and lost, the CPU share the watch used of its wall time, RSS at
 at the end (growth), and the latency from segment end to JSON line (median, p95).
 
     .venv/bin/python benchmarks/watch/soak.py --minutes 60 --out /tmp/soak/run
+
+(the smoke test: ``--minutes 0.1 --sample-s 2 --clip tests/data/video/tree_window.mp4``).
 """
 
 from __future__ import annotations
@@ -66,13 +68,14 @@ def _proc_stats(pid: int) -> tuple[float, float]:
     return rss, (int(fields[11]) + int(fields[12])) / tick
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--minutes", type=float, default=60.0)
     ap.add_argument("--clip", type=Path, help="The clip to loop (default: a simulated 720p30 scene).")
     ap.add_argument("--out", type=Path, default=Path("/tmp/windcam-soak"))
     ap.add_argument("--port", type=int, default=8654)
-    args = ap.parse_args()
+    ap.add_argument("--sample-s", type=float, default=10.0, help="seconds between RSS and CPU samples")
+    args = ap.parse_args(argv)
     work = args.out
     work.mkdir(parents=True, exist_ok=True)
     clip = args.clip or _clip(work)
@@ -100,7 +103,7 @@ def main() -> None:
         while time.time() < deadline and watch.poll() is None:
             rss, cpu = _proc_stats(watch.pid)
             samples.append((time.time() - t0, rss, cpu))
-            time.sleep(10)
+            time.sleep(args.sample_s)
     finally:
         watch.terminate()
         watch.wait(timeout=60)

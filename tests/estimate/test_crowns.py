@@ -143,8 +143,8 @@ def test_bad_boxes_are_one_clear_error(text):
 
 
 def test_given_crowns_from_boxes_json_and_detections(tmp_path):
-    m = given_crowns("10,20,110,200; 300,0,700,300", frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
-    assert [c.xyxy for c in m.crowns] == [(10, 20, 110, 200), (300, 0, 640, 300)]  # clipped to the frame
+    m = given_crowns("10,20,110,200; 300,0,640,300", frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
+    assert [c.xyxy for c in m.crowns] == [(10, 20, 110, 200), (300, 0, 640, 300)]
     assert all(c.confidence == 1.0 and c.source == "given" for c in m.crowns) and m.still
     with pytest.raises(ConfigError, match=r"outside the 640×360 frame \(crowns\)"):
         given_crowns("700,10,800,90", frame_wh=(640, 360), cfg=CFG, nms_iou=0.5, conf_threshold=0.35)
@@ -248,3 +248,68 @@ def test_a_model_output_below_zero_reads_as_calm_and_is_counted():
                           cfg=EstimateConfig(), camera="fixed")
     assert [(t.wind_kmh, t.clipped) for t in est.trees] == [(0.0, True), (6.0, False)]
     assert est.fused.wind_kmh == pytest.approx(3.0)
+
+
+def test_a_given_box_must_lie_inside_the_frame_and_be_large_enough_to_read():
+    """A clipped box or a box of a few pixels was read as a storm (issue #44): now refused."""
+    from windcam.errors import ConfigError
+
+    def given(text: str, min_px: float = 16.0) -> CrownMap:
+        return given_crowns(text, frame_wh=(320, 240), cfg=CFG, nms_iou=0.5, conf_threshold=0.35, min_crown_px=min_px)
+
+    assert given("0,0,320,240").crowns[0].xyxy == (0.0, 0.0, 320.0, 240.0)  # the whole frame is inside
+    assert len(given("10,10,26,26")) == 1  # exactly the floor
+    for text, what in (("250,200,400,300", "reaches outside the 320×240 frame"),
+                       ("-50,-50,100,100", "reaches outside the 320×240 frame"),
+                       ("0,0,2,2", "is 2×2 px; the motion reader needs a crown at least 16 px"),
+                       ("10,10,25,200", "is 15×190 px"),
+                       ("400,10,500,90", "lies outside the 320×240 frame")):
+        with pytest.raises(ConfigError, match=what):
+            given(text)
+    assert len(given("0,0,2,2", min_px=0)) == 1  # the floor is a setting
+
+
+def test_check_crowns_finds_what_needs_no_frame(tmp_path):
+    from windcam.errors import ConfigError
+    from windcam.estimate.crowns import check_crowns
+
+    check_crowns("10,10,60,60")
+    for spec, what in (("abc", "is not a box"), (str(tmp_path / "none.json"), "does not exist")):
+        with pytest.raises(ConfigError, match=what):
+            check_crowns(spec)
+    bad = tmp_path / "bad.txt"
+    bad.write_text("frame x y\n")
+    with pytest.raises(ConfigError, match="expected MOT rows"):
+        check_crowns(bad)
+
+
+def test_a_detected_crown_too_small_to_read_is_left_out_with_its_reason():
+    """Crowns below min_crown_px are read (trees.csv keeps them, marked small) but not fused;
+    a segment whose every crown is small, or whose crowns fail for different causes, says so
+    cause by cause."""
+    from windcam.clips import ClipSpec
+    from windcam.estimate.config import EstimateConfig
+    from windcam.estimate.run import estimate_tracks
+    from windcam.estimate.segments import Segment
+    from windcam.train.data import Norm
+
+    grey = [np.random.default_rng(k).integers(90, 140, (120, 240)).astype(np.uint8) for k in range(20)]
+    seg = Segment(0, 0.0, np.arange(20) * 0.135, [np.dstack([g] * 3) for g in grey], grey)
+    model = lambda x: np.full(len(x), 47.0, np.float32)  # noqa: E731  (what a 2 px box read)
+    cfg = EstimateConfig()
+
+    def read(*crowns: Crown):
+        return estimate_tracks(seg, CrownMap(crowns, (240, 120)).tracks(20), model, spec=ClipSpec(out_size=32),
+                               norm=Norm(0.5, 0.2), cfg=cfg, camera="fixed")
+
+    tiny, big, faint = (Crown(1, (10.0, 10.0, 20.0, 22.0), 0.9), Crown(2, (140.0, 10.0, 230.0, 110.0), 0.9),
+                        Crown(3, (30.0, 30.0, 120.0, 110.0), 0.2))
+    both = read(tiny, big)
+    assert [(t.small, t.used) for t in both.trees] == [(True, False), (False, True)] and both.fused.n_trees == 1
+    alone = read(tiny)
+    assert alone.fused.n_trees == 0
+    assert alone.reason == "every tree smaller than the 16 px the reader needs (min_crown_px)"
+    mixed = read(tiny, faint)
+    assert mixed.reason == ("no tree to fuse: 1 smaller than the 16 px the reader needs (min_crown_px), "
+                            "1 below c_min 0.4")
+    assert read(faint).reason == "every tree below c_min 0.4"

@@ -71,8 +71,9 @@ def test_report_leaves_out_metrics_of_variation_when_the_station_is_flat():
         return render_estimate_report(meta, seg, [], metrics)
 
     flat, varied = page([22.9, 22.92, 22.95]), page([10.0, 20.0, 30.0])
-    assert ">mae_kmh<" in flat and ">r2<" not in flat and ">pearson_r<" not in flat and "barely changes" in flat
-    assert ">r2<" in varied and ">mae_over_baseline<" in varied and "barely changes" not in varied
+    assert ">mean absolute error, km/h<" in flat and ">R²<" not in flat and ">Pearson r<" not in flat
+    assert "barely changes" in flat
+    assert ">R²<" in varied and "error ÷ the baseline" in varied and "barely changes" not in varied
 
 
 def test_moving_window_path_ignores_boxes_cut_by_the_frame_edge():

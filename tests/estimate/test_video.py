@@ -64,10 +64,11 @@ def test_segments_without_trees_say_why(tiny_motion_model, tmp_path):
     from windcam.video.writer import VideoWriter
 
     path = tmp_path / "20240601T120000Z_sky.mp4"
-    sky = np.linspace([120, 150, 200], [170, 200, 240], 96).astype(np.uint8)[:, None, :].repeat(160, axis=1)
+    sky = np.linspace([120, 150, 200], [170, 200, 240], 96)[:, None, :].repeat(160, axis=1)
+    rng = np.random.default_rng(63)
     with VideoWriter(path, width=160, height=96, fps=10) as w:
-        for _ in range(30):
-            w.write(sky)
+        for _ in range(30):  # a camera's own noise: the frames differ (not a frozen view)
+            w.write((sky + rng.normal(0, 4, sky.shape)).clip(0, 255).astype(np.uint8))
     estimate_video(path, tmp_path / "e", model=tiny_motion_model, detector="vegetation", backend="torch")
     seg = pd.read_csv(tmp_path / "e" / "segments.csv")
     assert seg["reason"][0].startswith("no tree detected; try --crowns") and np.isnan(seg["wind_kmh"][0])
@@ -281,3 +282,36 @@ def test_segment_times_count_from_the_first_frame_whatever_the_streams_clock(tin
     pred = predict_video(tiny_motion_model, path, tmp_path / "p", crop=(10, 10, 150, 110))
     first = pd.read_csv(tmp_path / "p" / "predictions.csv")["t_mid_utc"].iloc[0]
     assert pd.Timestamp(first) == pd.Timestamp("2024-06-01T12:00:01.35Z") and pred is not None
+
+
+def test_a_feed_that_freezes_halfway_is_reported_frozen_from_then_on(tiny_motion_model, tmp_path):
+    """4 s of a swaying texture, then its last frame for 7 s (a webcam that hung): the
+    segments after the freeze are not read and say why; the summary counts them."""
+    from windcam.features.quality import FROZEN
+    from windcam.video.writer import VideoWriter
+
+    rng = np.random.default_rng(44)
+    base = rng.integers(40, 220, (96, 200, 3)).astype(np.uint8)
+    path = tmp_path / "20240601T120000Z.mp4"
+    with VideoWriter(path, width=160, height=96, fps=10) as w:
+        frames = [base[:, 3 * (k % 4): 3 * (k % 4) + 160] for k in range(40)]
+        for f in frames + [frames[-1]] * 70:
+            w.write(np.ascontiguousarray(f))
+    result = estimate_video(path, tmp_path / "e", model=tiny_motion_model, backend="torch", crowns="10,10,150,90",
+                            annotate=False)
+    seg = pd.read_csv(tmp_path / "e" / "segments.csv").fillna({"reason": ""})
+    assert seg["reason"].tolist() == ["", "", FROZEN, FROZEN]
+    assert seg["n_trees"].tolist() == [1, 1, 0, 0] and seg["wind_kmh"][2:].isna().all()
+    assert (result.segments["reason"] == FROZEN).sum() == 2
+
+
+def test_a_video_without_a_start_time_says_its_times_are_blank(tiny_motion_model, tree_video, tmp_path, caplog):
+    """No time in the name, no --start-utc, no station: the winds are read, the UTC columns
+    are blank, t_start_s places each segment, and the log and the report say so."""
+    with caplog.at_level("WARNING", logger="windcam.estimate.video"):
+        estimate_video(tree_video, tmp_path / "e", model=tiny_motion_model, backend="torch", annotate=False)
+    seg = pd.read_csv(tmp_path / "e" / "segments.csv")
+    assert seg["t_start_utc"].isna().all() and seg["t_start_s"].tolist() == [0.0]
+    assert any("its UTC start is unknown" in r.getMessage() for r in caplog.records)
+    report = (tmp_path / "e" / "report.html").read_text()
+    assert "<b>No times:</b>" in report and "1 segment of 2.7 s" in report

@@ -88,7 +88,7 @@ def test_intervals_contain_the_estimate_and_shrink_with_more_days():
 
 def test_few_days_fall_back_to_blocks_of_consecutive_clips():
     groups, how = block_groups(np.repeat(["2024-01-01", "2024-01-02"], 100))
-    assert "block of 10" in how and groups.max() == 19
+    assert how == "blocks of 10 consecutive clips (20 blocks)" and groups.max() == 19
     assert np.all(np.diff(groups) >= 0)
 
 

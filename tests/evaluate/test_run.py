@@ -28,13 +28,14 @@ def test_evaluate_regression_writes_metrics_report_and_scatter(runs, tiny_datase
 
     r = evaluate(runs / "regression" / "best.safetensors", tiny_dataset, tmp_path / "ev", n_boot=200)
     m = json.loads((tmp_path / "ev" / "metrics.json").read_text())
-    assert m["split"] == "test" and m["metrics"]["n"] == 12 and "block of 1" in m["resampling"]
+    assert m["split"] == "test" and m["metrics"]["n"] == 12 and m["resampling"] == "single clips (12 clips)"
     pred = pd.read_csv(tmp_path / "ev" / "predictions.csv")
     truth = pd.read_csv(tiny_dataset / "clips_metadata.csv").query("split == 'test'")
     assert np.mean(np.abs(pred["pred_wind_kmh"] - truth["wind_kmh"].to_numpy())) == \
         pytest.approx(r["metrics"]["mae_kmh"]["value"], abs=1e-3)
     html = (tmp_path / "ev" / "report.html").read_text()
-    assert "data:image/png;base64," in html and "mae_kmh" in html and "<script" not in html
+    assert "data:image/png;base64," in html and "<script" not in html
+    assert "mean absolute error, km/h" in html and ">mae_kmh<" not in html
     assert (tmp_path / "ev" / "scatter.png").stat().st_size > 1000
 
 

@@ -29,3 +29,44 @@ def test_a_segment_without_frames_has_a_reason_not_a_nan_warning():
     from windcam.features.quality import view_problem
 
     assert view_problem([], dark_luma=25, min_contrast=2.0) == "no frame to read"
+
+
+def _noisy_scene(rng: np.random.Generator) -> np.ndarray:
+    return rng.integers(40, 220, (96, 128)).astype(np.uint8)
+
+
+def test_a_frozen_view_is_named_and_a_moving_one_is_not():
+    from windcam.features.quality import FROZEN, unchanged_share, view_problem
+
+    rng = np.random.default_rng(44)
+    still = _noisy_scene(rng)
+    frozen = [still.copy() for _ in range(20)]  # one picture, decoded again and again
+    moving = [np.roll(still, k, axis=1) for k in range(20)]
+    assert unchanged_share(frozen) == 1.0 and unchanged_share(moving) == 0.0
+    assert view_problem(frozen, dark_luma=25, min_contrast=2.0, frozen_share=0.8) == FROZEN
+    assert view_problem(moving, dark_luma=25, min_contrast=2.0, frozen_share=0.8) == ""
+    # half frozen: the segment that holds the moment it froze is still read
+    half = moving[:10] + [moving[9].copy() for _ in range(10)]
+    assert 0.4 < unchanged_share(half) < 0.6
+    assert view_problem(half, dark_luma=25, min_contrast=2.0, frozen_share=0.8) == ""
+
+
+def test_a_slow_camera_sampled_twice_per_frame_is_not_frozen():
+    """A 5 fps camera sampled at 7.4 fps: the same decoded frame (the same array) fills two
+    sampling instants in a row; those are one frame, not an unchanged pair."""
+    from windcam.features.quality import unchanged_share, view_problem
+
+    rng = np.random.default_rng(45)
+    distinct = [_noisy_scene(rng) for _ in range(14)]
+    sampled = [distinct[int(k * 5 / 7.4)] for k in range(20)]  # repeats share the object
+    assert unchanged_share(sampled) == 0.0
+    assert view_problem(sampled, dark_luma=25, min_contrast=2.0, frozen_share=0.8) == ""
+
+
+def test_sensor_noise_of_one_grey_level_does_not_unfreeze_a_view():
+    from windcam.features.quality import unchanged_share
+
+    rng = np.random.default_rng(46)
+    still = _noisy_scene(rng).astype(np.int16)
+    jitter = [np.clip(still + rng.integers(-1, 2, still.shape), 0, 255).astype(np.uint8) for _ in range(20)]
+    assert unchanged_share(jitter) == 1.0

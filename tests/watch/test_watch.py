@@ -4,7 +4,9 @@ numbers, and the faults of the real world give reasons, not wild numbers."""
 
 from __future__ import annotations
 
+import contextlib
 import json
+import logging
 import math
 import re
 import shutil
@@ -118,21 +120,31 @@ def test_a_file_still_being_written(phase2_ts, reference, tmp_path):
     _same(w.rows, reference, times=False)
 
 
-def test_a_lost_stream_is_reconnected_and_the_gap_logged(phase2_ts, tmp_path):
-    """The server is killed mid-stream and started again 6 s later: the watch reconnects, and
-    the segments of the gap are rows with the reason."""
+def test_a_lost_stream_is_reconnected_and_the_gap_logged(phase2_ts, tmp_path, caplog):
+    """The server is killed mid-stream and started again 6 s later: the watch reconnects, the
+    gap from the end of the last segment read to the new run's first frame is tiled by rows
+    with the reason (no instant left out), and the return is logged."""
     port = free_port()
-    with watching(f"http://127.0.0.1:{port}/live.ts", tmp_path / "w", crowns=BOXES, cfg=FAST) as w:
-        with http_ts(phase2_ts, port) as server:
-            w.wait_rows(1, where=lambda r: r["n_trees"] > 0)
-            server.kill()
+    with contextlib.ExitStack() as stack:
+        server = stack.enter_context(http_ts(phase2_ts, port))
+        w = stack.enter_context(watching(f"http://127.0.0.1:{port}/live.ts", tmp_path / "w", crowns=BOXES, cfg=FAST))
+        w.wait_rows(1, where=lambda r: r["n_trees"] > 0)
+        server.kill()
         time.sleep(6)
-        with http_ts(phase2_ts, port):
+        with http_ts(phase2_ts, port), caplog.at_level(logging.WARNING, logger="windcam.watch.run"):
             lost = w.wait_rows(1, where=lambda r: r["reason"] == LOST)
             w.wait_rows(2, where=lambda r: r["n_trees"] > 0)
     assert 1 <= len(lost) <= 4
-    t = [pd.Timestamp(r["t_start_utc"]) for r in w.rows]
-    assert t == sorted(t)  # rows in time order, the gap between the two runs
+    t0 = [pd.Timestamp(r["t_start_utc"]) for r in w.rows]
+    t1 = [pd.Timestamp(r["t_end_utc"]) for r in w.rows]
+    assert t0 == sorted(t0)  # rows in time order, the gap between the two runs
+    first_lost = w.rows.index(lost[0])
+    assert t0[first_lost] == t1[first_lost - 1]  # the gap starts where the last segment ended
+    after = first_lost + len(lost)
+    assert t1[after - 1] == t0[after]  # and ends where the new run starts: no hole on either side
+    assert all(a == b for a, b in zip(t1[first_lost:after - 1], t0[first_lost + 1:after], strict=True))
+    assert any("the stream is back after" in r.getMessage() for r in caplog.records)
+    assert w.result is not None and w.result.lost == len(lost)
 
 
 def test_falling_behind_skips_whole_segments(phase2_ts, tmp_path, monkeypatch):

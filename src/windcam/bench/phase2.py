@@ -56,7 +56,7 @@ def _tree_rows(base: dict, seg: Segment, per_model: dict[str, SegmentEstimate]) 
         x1, y1, x2, y2 = tree.window_xyxy
         centre = np.hypot((x1 + x2) / 2 - w / 2, (y1 + y2) / 2 - h / 2) / np.hypot(w / 2, h / 2)
         rows.append({**base, "track_id": tree.track_id, "confidence": tree.confidence, "camera": tree.camera,
-                     "occluded": tree.occluded, "occluder_share": tree.occluder_share,
+                     "occluded": tree.occluded, "occluder_share": tree.occluder_share, "small": tree.small,
                      "centre_dist": round(float(centre), 4), "x1": x1, "y1": y1, "x2": x2, "y2": y2,
                      **{f"{key}_kmh": est.trees[k].wind_kmh for key, est in per_model.items()}, "reason": ""})
     return rows
@@ -109,11 +109,14 @@ def _kept(trees: pd.DataFrame, c_min: float) -> pd.DataFrame:
     """The rows each segment's fusion reads (:func:`~windcam.estimate.fusion.fused_trees`)."""
     trees = trees[trees["track_id"] >= 0]
     conf = trees["confidence"].to_numpy()
-    occluded = (trees["occluded"].fillna(False).astype(bool).to_numpy() if "occluded" in trees
-                else np.zeros(len(trees), bool))
+    # occluded, or too small to read: left out as the estimate leaves them out
+    left_out = np.zeros(len(trees), bool)
+    for column in ("occluded", "small"):
+        if column in trees:
+            left_out |= trees[column].fillna(False).astype(bool).to_numpy()
     keep = np.zeros(len(trees), bool)
     for idx in trees.groupby(KEYS, sort=False).indices.values():
-        keep[idx] = fused_trees(conf[idx], occluded[idx], c_min=c_min)
+        keep[idx] = fused_trees(conf[idx], left_out[idx], c_min=c_min)
     return trees[keep]
 
 

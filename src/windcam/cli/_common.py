@@ -67,6 +67,7 @@ SETTING_FLAGS = {
     "device": "--device",
     "images_dir": "--images",
     "crowns": "--crowns",
+    "retry_forever": "--retry-forever",
 }
 
 
@@ -137,4 +138,19 @@ def progress_display(title: str, *, transient: bool = False, line_every_s: float
 StationOption = Annotated[Optional[list[Path]], typer.Option(
     "--station", help="Station file(s), several after one flag (--station eccc/*.csv) or the flag repeated: labels, "
                       "metrics and plots against them.")]
-LstOffsetOption = Annotated[Optional[float], typer.Option("--lst-offset", help="LST offset of the station files, h.")]
+
+
+def _check_lst_offset(value: float | None) -> float | None:
+    """``--lst-offset`` checked against :class:`~windcam.weather.config.WeatherConfig`'s
+    range (its one owner) when given, before any file is read."""
+    if value is not None:
+        from windcam.config import validate_config
+        from windcam.weather.config import WeatherConfig
+
+        validate_config(WeatherConfig, {"lst_offset_h": value}, source="--lst-offset")
+    return value
+
+
+LstOffsetOption = Annotated[Optional[float], typer.Option("--lst-offset", help="LST offset of the station files, h "
+                                                                               "(-12 to +14).",
+                                                          callback=_check_lst_offset)]

@@ -53,6 +53,8 @@ def frames(
     for flag, value in (("--every", every), ("--fps", fps)):
         if value is not None and not value > 0:  # NaN too
             raise ConfigError(f"{flag} must be positive, got {value:g}")
+    if max_frames is not None and max_frames < 1:
+        raise ConfigError(f"--max must be at least 1 frame, got {max_frames}")
     every_s = 1.0 / fps if fps is not None else every if every is not None else 5.0
     if start_utc is not None and len(videos) != 1:
         raise ConfigError("--start-utc applies to one video; name the others by their start time")

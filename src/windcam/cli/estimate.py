@@ -9,6 +9,7 @@ import typer
 
 from windcam.cli._common import LstOffsetOption, StationOption, console, progress_display
 from windcam.errors import ConfigError
+from windcam.text import plural
 
 
 def estimate(
@@ -82,9 +83,10 @@ def estimate(
     for result in results:
         s = result.segments
         ok = s["n_trees"] > 0
-        console.print(f"{result.video.name}: {len(s)} segments, {int(ok.sum())} with an estimate"
+        reasons = s.loc[~ok, "reason"].replace("", "not read, no reason recorded").value_counts()
+        console.print(f"{result.video.name}: {plural(len(s), 'segment')}, {int(ok.sum())} with an estimate"
                       + (f", wind {s.loc[ok, 'wind_kmh'].mean():.1f} km/h mean" if ok.any() else "")
-                      + "".join(f" ({reason}: {n})" for reason, n in s.loc[~ok, "reason"].value_counts().items())
+                      + "".join(f" ({reason}: {n})" for reason, n in reasons.items())
                       + _station_line(result.metrics) + f"; {result.out / 'segments.csv'}")
 
 
@@ -105,5 +107,6 @@ def _station_line(metrics: dict | None) -> str:
     if not metrics:
         return ""
     mae = metrics["regression"]["mae_kmh"]
-    return (f"; vs station MAE {mae['value']:.1f} km/h (95 % {mae['ci95_low']:.1f}-{mae['ci95_high']:.1f}) over "
-            f"{metrics['segments']} segments")
+    lo, hi = mae["ci95_low"], mae["ci95_high"]
+    interval = f" (95 % {lo:.1f}-{hi:.1f})" if lo is not None and hi is not None and lo != hi else ""
+    return f"; vs station MAE {mae['value']:.1f} km/h{interval} over {plural(metrics['segments'], 'segment')}"

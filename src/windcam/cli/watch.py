@@ -10,6 +10,7 @@ from typing import Annotated, Optional
 import typer
 
 from windcam.cli._common import err_console
+from windcam.text import plural
 
 
 def watch(
@@ -37,6 +38,9 @@ def watch(
     serve: Annotated[Optional[str], typer.Option("--serve", help="HOST:PORT of a read-only live page, e.g. "
                                                                  "127.0.0.1:8000 (0.0.0.0:PORT serves every "
                                                                  "network: your choice).")] = None,
+    retry_forever: Annotated[bool, typer.Option("--retry-forever", help="Keep reopening a stream that never "
+                                                                       "opened or answers HTTP 4xx (default: "
+                                                                       "end with an error).")] = False,
     config: Annotated[Optional[Path], typer.Option("--config", "-c", help="WatchConfig YAML (estimate: …).")] = None,
 ) -> None:
     """Read a live source for as long as it runs: one JSON line per 2.7 s segment on stdout,
@@ -48,26 +52,23 @@ def watch(
     cfg = load_config(config, WatchConfig) if config else WatchConfig()
     est = {k: v for k, v in {"c_min": c_min, "fusion": fusion, "camera": camera}.items() if v is not None}
     top = {"every": every} if every is not None else {}
+    if retry_forever:
+        top["retry_forever"] = True
     if est or top:
         doc = cfg.model_dump()
         doc.update(top)
         doc["estimate"] = {**doc["estimate"], **est}
         cfg = validate_config(WatchConfig, doc, source="the command line")
-    address = None
-    if serve is not None:
-        from windcam.watch.server import parse_address
-
-        address = parse_address(serve)
     servers = []
+    if serve is not None:  # bound first: a port in use fails the start before anything is opened or written
+        from windcam.watch.server import LiveServer, parse_address
+
+        servers.append(LiveServer(parse_address(serve), None, out / "segments.csv"))
 
     def start_page(state) -> None:
-        if address is None:
-            return
-        from windcam.watch.server import LiveServer
-
-        server = LiveServer(address, state, out / "segments.csv")
-        servers.append(server)
-        err_console.print(f"live page: {server.url}", highlight=False)
+        for server in servers:
+            server.attach(state)
+            err_console.print(f"live page: {server.url}", highlight=False)
 
     def line(row: dict) -> None:
         from windcam.io import json_safe
@@ -81,5 +82,7 @@ def watch(
     finally:
         for server in servers:
             server.close()
-    err_console.print(f"{result.rows} segments, {result.estimated} with an estimate, {result.behind} skipped "
-                      f"(behind), {result.lost} lost; {out / 'segments.csv'}", highlight=False)
+    reasons = "".join(f" ({why}: {n})" for why, n in result.reasons.items())
+    err_console.print(f"{plural(result.rows, 'segment')}: {result.estimated} with an estimate, "
+                      f"{result.no_estimate} without{reasons}, {result.behind} skipped (behind), {result.lost} lost, "
+                      f"{result.not_read} not read (--every); {out / 'segments.csv'}", highlight=False)

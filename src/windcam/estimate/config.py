@@ -49,12 +49,22 @@ class CrownMapConfig(StageConfig):
                                                                 "have broken; 1: off.")
 
 
+#: The smallest readable crown, px (``min_crown_px``): see docs/results.md#the-smallest-crown-the-reader-reads.
+MIN_CROWN_PX = 16.0
+
+
 class EstimateConfig(StageConfig):
     """From a video's segments to one fused wind estimate each."""
 
     keep_share: float = Field(0.75, gt=0, le=1, description="Keep tracks present in at least this share of a "
                                                            "segment's sampled frames.")
     c_min: float = Field(0.4, ge=0, le=1, description="Drop trees whose mean detection confidence is below this.")
+    min_crown_px: float = Field(
+        MIN_CROWN_PX, ge=0, le=4096,
+        description="The smallest crown the motion reader reads, px (the smaller side of its box): given boxes "
+                    "below it are refused, detected crowns below it are read but left out of the fusion "
+                    "(trees.csv: small). Measured on the simulator: below it the per-tree error is at least "
+                    "twice that of large crowns (docs/results.md, benchmarks/estimate/crown_size.py).")
     fusion: Literal["weighted", "mean", "max"] = Field("weighted", description="How trees are fused: "
                                                        "confidence-weighted mean, mean, or maximum.")
     camera: Literal["auto", "fixed", "moving"] = Field(
@@ -72,6 +82,9 @@ class EstimateConfig(StageConfig):
     min_contrast: float = Field(2.0, ge=0, le=128, description="A segment whose frames' luma standard deviation "
                                                               "is below this is not read: a blank or covered "
                                                               "view.")
+    frozen_share: float = Field(0.8, gt=0, le=1, description="A segment at least this share of whose consecutive "
+                                "frame pairs are unchanged is a frozen view (a stuck camera, a frozen stream) and "
+                                "is not read (features.quality.unchanged_share).")
     batch: int = Field(16, ge=1, le=256, description="Trees per motion-model call.")
     threads: int = Field(2, ge=1, le=256, description="CPU threads of the motion model.")
     sort: SortConfig = Field(default_factory=SortConfig)

@@ -42,8 +42,8 @@ from windcam.estimate.config import CrownMapConfig
 from windcam.estimate.segments import TreeTrack
 from windcam.track.sort import associate
 
-__all__ = ["Crown", "CrownMap", "carry_ids", "cluster_detections", "crown_confidence", "crown_map", "given_crowns",
-           "parse_boxes", "thumbnail", "view_cuts", "window_bounds"]
+__all__ = ["Crown", "CrownMap", "carry_ids", "check_crowns", "cluster_detections", "crown_confidence", "crown_map",
+           "given_crowns", "parse_boxes", "thumbnail", "view_cuts", "window_bounds"]
 
 #: Thumbnail size (w, h) for telling a change of view.
 THUMB_WH = (32, 24)
@@ -424,12 +424,39 @@ def parse_boxes(text: str) -> list[tuple[float, float, float, float]]:
     return boxes
 
 
+def check_crowns(spec: str | Path) -> None:
+    """The checks of :func:`given_crowns` that need no frame: the boxes parse, or the file
+    exists and reads as a ``crowns.json`` or MOT detections (``watch`` runs them before it
+    opens anything).
+
+    Parameters
+    ----------
+    spec : str or Path
+        As for :func:`given_crowns`.
+
+    Raises
+    ------
+    ConfigError
+    """
+    path = Path(str(spec))
+    if path.suffix.lower() in (".json", ".txt", ".csv") or path.is_file():
+        if not path.is_file():
+            raise _bad(f"crowns file {path} does not exist (crowns)")
+        if path.suffix.lower() == ".json":
+            _json_boxes(path)
+        else:
+            _mot_rows(path)
+    else:
+        parse_boxes(str(spec))
+
+
 def given_crowns(spec: str | Path, *, frame_wh: tuple[int, int], cfg: CrownMapConfig, nms_iou: float,
-                 conf_threshold: float) -> CrownMap:
+                 conf_threshold: float, min_crown_px: float = 0.0) -> CrownMap:
     """The user's crowns for a whole video: boxes ``x1,y1,x2,y2[;…]``, a ``crowns.json``
     written by ``windcam estimate`` (its ``crowns``), or the MOT ``detections.txt`` of
     ``windcam detector run`` (voted into a map as detections are, :func:`crown_map`).
-    Boxes are clipped to the frame; one wholly outside it is an error.
+    A box must lie inside the frame and be at least ``min_crown_px`` on its smaller side;
+    anything else is an error (a clipped or tiny box would be read as a storm).
 
     Parameters
     ----------
@@ -441,6 +468,9 @@ def given_crowns(spec: str | Path, *, frame_wh: tuple[int, int], cfg: CrownMapCo
         The map's settings (for a detections file).
     nms_iou, conf_threshold : float
         As for :func:`crown_map` (for a detections file).
+    min_crown_px : float, optional
+        The smallest box side the reader reads, px
+        (:class:`~windcam.estimate.config.EstimateConfig`'s ``min_crown_px``). Default 0.
 
     Returns
     -------
@@ -465,10 +495,18 @@ def given_crowns(spec: str | Path, *, frame_wh: tuple[int, int], cfg: CrownMapCo
     w, h = frame_wh
     crowns = []
     for k, (x1, y1, x2, y2) in enumerate(boxes, 1):
-        box = (max(0.0, x1), max(0.0, y1), min(float(w), x2), min(float(h), y2))
-        if box[2] - box[0] < 2 or box[3] - box[1] < 2:
-            raise _bad(f"crown box {x1:g},{y1:g},{x2:g},{y2:g} lies outside the {w}×{h} frame (crowns)")
-        crowns.append(Crown(k, box, 1.0, 1.0, "given"))
+        text = f"crown box {x1:g},{y1:g},{x2:g},{y2:g}"
+        inside = (max(0.0, x1), max(0.0, y1), min(float(w), x2), min(float(h), y2))
+        if inside[2] - inside[0] <= 0 or inside[3] - inside[1] <= 0:
+            raise _bad(f"{text} lies outside the {w}×{h} frame (crowns)")
+        if inside != (x1, y1, x2, y2):
+            raise _bad(f"{text} reaches outside the {w}×{h} frame (crowns): give a box inside it "
+                       f"(0 <= x1 < x2 <= {w}, 0 <= y1 < y2 <= {h}), e.g. {','.join(f'{v:g}' for v in inside)}")
+        side = min(x2 - x1, y2 - y1)
+        if side < min_crown_px:
+            raise _bad(f"{text} is {x2 - x1:g}×{y2 - y1:g} px; the motion reader needs a crown at least "
+                       f"{min_crown_px:g} px on its smaller side (min_crown_px): draw the box round the whole crown")
+        crowns.append(Crown(k, inside, 1.0, 1.0, "given"))
     return CrownMap(tuple(crowns), frame_wh)
 
 
@@ -485,14 +523,20 @@ def _json_boxes(path: Path) -> list[tuple[float, float, float, float]]:
     return boxes  # type: ignore[return-value]
 
 
-def _mot_map(path: Path, *, frame_wh: tuple[int, int], cfg: CrownMapConfig, nms_iou: float,
-             conf_threshold: float) -> CrownMap:
-    from windcam.track.mot import iter_frames, read_mot
+def _mot_rows(path: Path) -> np.ndarray:
+    from windcam.track.mot import read_mot
 
     try:
-        rows = read_mot(path)
+        return read_mot(path)
     except Exception as exc:  # TrackError: the same message, as a config problem of --crowns
         raise _bad(f"{exc} (crowns)") from None
+
+
+def _mot_map(path: Path, *, frame_wh: tuple[int, int], cfg: CrownMapConfig, nms_iou: float,
+             conf_threshold: float) -> CrownMap:
+    from windcam.track.mot import iter_frames
+
+    rows = _mot_rows(path)
     present = np.unique(rows[:, 0].astype(int))
     step = int(np.gcd.reduce(np.diff(present))) if len(present) > 1 else 1  # detector run --every N
     try:

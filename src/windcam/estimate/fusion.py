@@ -15,11 +15,14 @@ against the station (a later issue).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-__all__ = ["Fused", "Fusion", "fuse", "fused_trees"]
+if TYPE_CHECKING:
+    from windcam.estimate.config import EstimateConfig
+
+__all__ = ["Fused", "Fusion", "crown_size_px", "fuse", "fused_trees", "unfused_reason"]
 
 Fusion = Literal["weighted", "mean", "max"]
 
@@ -103,3 +106,50 @@ def fuse(wind_kmh: np.ndarray, confidence: np.ndarray, *, method: Fusion = "weig
 
     half = float(stats.t.ppf(0.975, df=max(n_eff - 1, 1.0)) * sd / np.sqrt(n_eff))
     return Fused(value, max(value - half, 0.0), value + half, len(v))  # a wind speed is never below 0
+
+
+def crown_size_px(xyxy: np.ndarray) -> float:
+    """A crown's size as ``min_crown_px`` measures it: the smaller side of its median box, px.
+
+    Parameters
+    ----------
+    xyxy : ndarray, shape (4,) or (k, 4)
+        Its box, or its boxes over a segment, px.
+
+    Returns
+    -------
+    float
+    """
+    box = np.median(np.asarray(xyxy, float).reshape(-1, 4), axis=0)
+    return float(min(box[2] - box[0], box[3] - box[1]))
+
+
+def unfused_reason(low: np.ndarray, occluded: np.ndarray, small: np.ndarray, *, cfg: EstimateConfig,
+                   max_occlusion: float) -> str:
+    """Why no tree of a segment entered the fusion, one cause per group of trees (each tree
+    counted once, under its first cause: too small, occluded, below ``c_min``).
+
+    Parameters
+    ----------
+    low, occluded, small : ndarray, shape (n,), bool
+        Per tree: below ``c_min``; a passer-by covering its window; smaller than ``min_crown_px``.
+    cfg : EstimateConfig
+        The estimate's settings.
+    max_occlusion : float
+        The share of a window a passer-by may cover.
+
+    Returns
+    -------
+    str
+        E.g. ``"every tree occluded (…)"`` or ``"no tree to fuse: 2 below c_min 0.4, 1 occluded (…)"``.
+    """
+    small = np.asarray(small, bool)
+    occluded = np.asarray(occluded, bool) & ~small
+    low = np.asarray(low, bool) & ~small & ~occluded
+    causes = [(int(small.sum()), f"smaller than the {cfg.min_crown_px:g} px the reader needs (min_crown_px)"),
+              (int(occluded.sum()), f"occluded (a passer-by covering more than {max_occlusion:.0%} of its window)"),
+              (int(low.sum()), f"below c_min {cfg.c_min}")]
+    causes = [(n, text) for n, text in causes if n]
+    if len(causes) == 1:
+        return f"every tree {causes[0][1]}"
+    return "no tree to fuse: " + ", ".join(f"{n} {text}" for n, text in causes)

@@ -145,7 +145,7 @@ def open_crowns(video: str | Path, spec, detector: Any, cfg: EstimateConfig, *, 
     """
     if given is not None:
         return Crowns(given=given_crowns(given, frame_wh=frame_wh, cfg=cfg.crowns, nms_iou=cfg.detect.iou_threshold,
-                                         conf_threshold=cfg.detect.conf_threshold))
+                                         conf_threshold=cfg.detect.conf_threshold, min_crown_px=cfg.min_crown_px))
     if uses_crown_map(cfg):
         return Crowns(survey=survey_video(video, spec, detector, cfg, tick=tick))
     return Crowns()
@@ -233,7 +233,8 @@ def read_segment(seg: Segment, crown_map: CrownMap | None, detector: Any, models
 
     timer = timer or StageTimer()
     moving = moving or {}
-    problem = view_problem(seg.grey, dark_luma=cfg.dark_luma, min_contrast=cfg.min_contrast)
+    problem = view_problem(seg.grey, dark_luma=cfg.dark_luma, min_contrast=cfg.min_contrast,
+                           frozen_share=cfg.frozen_share)
     if problem:
         return {key: SegmentEstimate(seg.index, seg.start_s, seg.start_s + model.spec.clip_s, EMPTY, reason=problem)
                 for key, model in models.items()}
@@ -448,7 +449,8 @@ class LiveCrowns:
             if self.given is None or self.given.frame_wh != seg.frame_wh:
                 self.given = given_crowns(self._given_spec, frame_wh=seg.frame_wh, cfg=self.cfg.crowns,
                                           nms_iou=self.cfg.detect.iou_threshold,
-                                          conf_threshold=self.cfg.detect.conf_threshold)
+                                          conf_threshold=self.cfg.detect.conf_threshold,
+                                          min_crown_px=self.cfg.min_crown_px)
                 self.changed = True
             return self.given, None
         if self.survey is None:

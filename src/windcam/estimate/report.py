@@ -12,6 +12,7 @@ import pandas as pd
 
 from windcam.evaluate.report import CSS, embed_png, interval_table
 from windcam.io import pyplot, save_figure_atomic
+from windcam.text import plural
 
 __all__ = ["draw_crown_map", "plot_series", "render_estimate_report"]
 
@@ -112,7 +113,8 @@ def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, titl
     ok = np.isfinite(segments["wind_kmh"].to_numpy())
     ax.fill_between(t, segments["lo_kmh"], segments["hi_kmh"], color="tab:green", alpha=0.2, lw=0,
                     label="95 % interval (tree spread)")
-    ax.plot(t[ok], segments["wind_kmh"].to_numpy()[ok], "o-", color="tab:green", ms=3, lw=1.2, label="fused")
+    ax.plot(t[ok], segments["wind_kmh"].to_numpy()[ok], "o-", color="tab:green", ms=7 if ok.sum() < 30 else 3,
+            lw=1.2, label="fused", zorder=4)
     if len(trees):
         mid = dict(zip(segments["segment"], t, strict=True))
         tt = trees["segment"].map(mid).to_numpy()
@@ -122,9 +124,19 @@ def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, titl
             ax.plot(tt[~used], trees["wind_kmh"].to_numpy()[~used], "x", color="0.7", ms=3,
                     label="per tree, below c_min")
     if "station_wind_kmh" in segments:
-        ax.plot(t, segments["station_wind_kmh"], "-", color="k", lw=1.5, label="station")
+        ax.plot(t, segments["station_wind_kmh"], "s-" if len(t) < 30 else "-", color="k", lw=1.5, ms=5,
+                label="station", zorder=3)
     ax.set(xlabel="time from video start, s", ylabel="wind, km/h", title=title)
-    ax.set_ylim(bottom=0)
+    clip_s = float(segments["clip_s"].max()) if len(segments) else 1.0
+    if len(t):
+        ax.set_xlim(float(t.min()) - clip_s / 2, float(t.max()) + clip_s / 2)
+    values = [segments[c].to_numpy(float) for c in ("wind_kmh", "hi_kmh", "station_wind_kmh") if c in segments]
+    if len(trees):
+        values.append(trees["wind_kmh"].to_numpy(float))
+    finite = np.concatenate(values) if values else np.zeros(0)
+    finite = finite[np.isfinite(finite)]
+    top = max(10.0, 1.15 * float(finite.max(initial=0.0)))
+    ax.set_ylim(-0.03 * top, top)  # a flat or single series keeps its axes; a calm 0 stands clear of the axis
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncol=3)
     return save_figure_atomic(fig, path)
@@ -162,9 +174,10 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
         A self-contained HTML page.
     """
     n = len(segments)
-    have = int((segments["n_trees"] > 0).sum())
-    reasons = segments.loc[segments["n_trees"] == 0, "reason"].value_counts()
-    head = (f"<h1>windcam estimate</h1><p><code>{html.escape(meta['video'])}</code>: {n} segments of "
+    read = segments["n_trees"] > 0
+    have = int(read.sum())
+    reasons = segments.loc[~read, "reason"].value_counts()
+    head = (f"<h1>windcam estimate</h1><p><code>{html.escape(meta['video'])}</code>: {plural(n, 'segment')} of "
             f"{meta['clip_s']} s ({meta['n_frames']} sampled frames each), {have} with an estimate. Model "
             f"<code>{html.escape(meta['model'])}</code>, detector <code>{html.escape(meta['detector'])}</code>, "
             f"fusion <b>{html.escape(meta['fusion'])}</b>, c_min {meta['c_min']}, tracks kept when seen in "
@@ -175,11 +188,21 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
                "<th>min – max</th><th>trees per segment</th></tr>"
                f"<tr><td>{n}</td><td>{have}</td><td>{fin.mean() if fin.size else math.nan:.1f}</td>"
                f"<td>{fin.min() if fin.size else math.nan:.1f} – {fin.max() if fin.size else math.nan:.1f}</td>"
-               f"<td>{segments['n_trees'].mean():.1f}</td></tr></table>")
+               f"<td>{segments.loc[read, 'n_trees'].mean() if have else math.nan:.1f}</td></tr></table>"
+               '<p class="note">Trees per segment: over the segments with an estimate.</p>')
     if len(reasons):
         summary += "<p>Without an estimate: " + ", ".join(
             f"{html.escape(str(r))} ({c})" for r, c in reasons.items()) + ".</p>"
     body = summary
+    if not meta.get("start_utc"):
+        body += ('<p class="warn"><b>No times:</b> the video\'s UTC start is unknown (not in its file name, no '
+                 "<code>--start-utc</code>, no sidecar), so <code>segments.csv</code> has no UTC times; each "
+                 "segment is placed by its seconds from the first frame (<code>t_start_s</code>).</p>")
+    clipped = int(meta.get("clipped_trees") or 0)
+    if clipped:
+        body += (f'<p class="warn"><b>Read as calm:</b> {plural(clipped, "fused tree reading")} came out below '
+                 f"0 km/h and {'was' if clipped == 1 else 'were'} read as 0 (calmer than the model's calmest "
+                 "training clips; <code>trees.csv</code>: <code>clipped</code>).</p>")
     if meta.get("moving_share", 0) > 0 and meta.get("shipped_model") and not meta.get("moving_model"):
         body += (f'<p class="warn"><b>Moving camera:</b> {meta["moving_share"]:.0%} of the trees read here were '
                  "seen from a moving camera (their windows follow the box). The shipped motion model was "
@@ -192,7 +215,7 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
                  "45–100 km/h: 30–55), so these readings are a lower bound: the wind was at least this "
                  "strong, perhaps far stronger.</p>")
     if metrics is not None:
-        body += (f"<h2>Against the station</h2><p>{metrics['segments']} segments with a station label; "
+        body += (f"<h2>Against the station</h2><p>{plural(metrics['segments'], 'segment')} with a station label; "
                  f"intervals: bootstrap over {html.escape(metrics['resampling'])}.</p>"
                  + _station_table(metrics["regression"], segments["station_wind_kmh"].to_numpy()))
     note = ('<p class="note">The interval of a segment comes from the spread of its trees (weighted mean ± '

@@ -24,7 +24,7 @@ from windcam.detect.boxes import int_xyxy
 from windcam.detect.detections import Detections
 from windcam.errors import CheckpointError
 from windcam.estimate.config import EstimateConfig
-from windcam.estimate.fusion import Fused, fuse, fused_trees
+from windcam.estimate.fusion import Fused, crown_size_px, fuse, fused_trees, unfused_reason
 from windcam.estimate.segments import Segment, TreeTrack, kept_tracks, segment_spec
 from windcam.estimate.windows import centre_in_view, window_path
 from windcam.features.quality import occluder_share
@@ -163,6 +163,7 @@ class TreeEstimate:
     occluded: bool = False  # a passer-by covered its window in this segment (left out of the fusion)
     occluder_share: float = 0.0  # the largest share of its window a passer-by covered (features.quality)
     clipped: bool = False  # the model's output was below 0 km/h and is read as 0
+    small: bool = False  # its crown is smaller than min_crown_px (read, left out of the fusion)
 
 
 @dataclass(frozen=True)
@@ -491,16 +492,15 @@ def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: 
         winds = np.where(twin, winds, calibration(winds))
     conf = np.array([t.mean_confidence for t in tracks])
     occluded = np.asarray(shares) > max_occlusion
-    used = fused_trees(conf, occluded, c_min=cfg.c_min)
+    small = np.array([crown_size_px(t.xyxy) < cfg.min_crown_px for t in tracks])
+    used = fused_trees(conf, occluded | small, c_min=cfg.c_min)
     trees = [TreeEstimate(t.track_id, int_xyxy(np.median(windows[t.track_id], axis=0)),
                           round(float(c), 4), round(float(v), 3), bool(u), cam, len(t.frames), bool(o),
-                          round(float(s), 4), bool(k))
-             for t, c, v, u, cam, o, s, k in zip(tracks, conf, winds, used, cams, occluded, shares, clipped,
-                                                 strict=True)]
+                          round(float(s), 4), bool(k), bool(sm))
+             for t, c, v, u, cam, o, s, k, sm in zip(tracks, conf, winds, used, cams, occluded, shares, clipped,
+                                                     small, strict=True)]
     if not used.any():
-        why = f"every tree below c_min {cfg.c_min}"
-        if occluded.any():
-            why += f" or occluded (a passer-by covering more than {max_occlusion:.0%} of its window)"
+        why = unfused_reason(conf < cfg.c_min, occluded, small, cfg=cfg, max_occlusion=max_occlusion)
         return SegmentEstimate(seg.index, seg.start_s, end, EMPTY, trees, windows=windows, reason=why)
     fused = fuse(winds[used], conf[used], method=cfg.fusion)
     return SegmentEstimate(seg.index, seg.start_s, end, fused, trees, windows=windows)

@@ -24,7 +24,7 @@ from windcam.estimate.preview import PreviewWriter
 from windcam.estimate.run import MotionModel, SegmentEstimate, StageTimer, open_motion_model
 from windcam.io import json_safe, owned_folder, write_json_atomic, write_text_atomic
 from windcam.progress import Progress, ProgressUpdate
-from windcam.timeutil import iso_utc_array
+from windcam.timeutil import iso_utc, iso_utc_array
 from windcam.video.names import start_or_none
 from windcam.video.reader import probe
 from windcam.weather.series import WindSeries
@@ -64,7 +64,8 @@ def _rows(est: SegmentEstimate, start, first_pts_s: float) -> tuple[dict, list[d
     trees = [{"segment": est.index, "t_start_utc": t0, "track_id": t.track_id, "x1": t.window_xyxy[0],
               "y1": t.window_xyxy[1], "x2": t.window_xyxy[2], "y2": t.window_xyxy[3], "confidence": t.confidence,
               "wind_kmh": t.wind_kmh, "used": t.used, "camera": t.camera, "frames_seen": t.frames_seen,
-              "occluded": t.occluded, "occluder_share": t.occluder_share, "clipped": t.clipped}
+              "occluded": t.occluded, "occluder_share": t.occluder_share, "clipped": t.clipped,
+              "small": t.small}
              for t in est.trees]
     return seg, trees
 
@@ -152,6 +153,10 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     surveying = crowns is None and uses_crown_map(cfg)
     det = open_estimate_detector(detector, backend=detector_backend, cfg=cfg, surveying=surveying)
     start = start_or_none(video, start_utc)
+    if start is None:
+        logger.warning("%s: its UTC start is unknown (no time in its name, no start_utc given, no sidecar %s.json), "
+                       "so segments.csv has no UTC times: each segment is placed by t_start_s, its seconds from the "
+                       "first frame; give its start (start_utc) to date them", video, video.stem)
     total = spec.count(info.duration_s) if math.isfinite(info.duration_s) else None
     if total == 0:
         raise VideoError(f"{video} lasts {info.duration_s:.2f} s, shorter than one {spec.clip_s} s segment")
@@ -184,9 +189,11 @@ def _estimate_into(out: Path, video: Path, *, main: MotionModel, moving: MotionM
     segments = pd.DataFrame(seg_rows)
     trees = pd.DataFrame(tree_rows, columns=["segment", "t_start_utc", "track_id", "x1", "y1", "x2", "y2",
                                              "confidence", "wind_kmh", "used", "camera", "frames_seen",
-                                             "occluded", "occluder_share", "clipped"])
+                                             "occluded", "occluder_share", "clipped", "small"])
     metrics = None
     columns = ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]
+    if start is None:  # no UTC times: the seconds from the first frame place each segment
+        columns.insert(2, "t_start_s")
     if station is not None:
         segments, metrics = _with_station(segments, station, start, spec.clip_s)
         columns.append("station_wind_kmh")
@@ -195,6 +202,7 @@ def _estimate_into(out: Path, video: Path, *, main: MotionModel, moving: MotionM
     crown_doc = _crown_doc(video, found, spec.clip_s, (info.width, info.height))
     write_json_atomic(out / "crowns.json", crown_doc)
     meta = _meta(video, main, moving, detector, cfg, spec, trees, crown_doc, segments)
+    meta["start_utc"] = iso_utc(start) if start is not None else None
     by_segment: dict[int, list[dict]] = {}
     for t in tree_rows:
         by_segment.setdefault(t["segment"], []).append(t)

@@ -48,7 +48,10 @@ def block_groups(days: np.ndarray, *, min_days: int = 8, block: int | None = Non
     if uniq.size >= min_days:
         return idx, f"day ({uniq.size} days)"
     b = block or max(1, days.size // 20)
-    return np.arange(days.size) // b, f"block of {b} consecutive clips ({math.ceil(days.size / b)} blocks)"
+    n = math.ceil(days.size / b)
+    if b == 1:
+        return np.arange(days.size), f"single clips ({n} clip{'s' if n != 1 else ''})"
+    return np.arange(days.size) // b, f"blocks of {b} consecutive clips ({n} blocks)"
 
 
 def _group_sums(values: np.ndarray, groups: np.ndarray) -> np.ndarray:

@@ -37,11 +37,14 @@ def plot_scatter(y_true: np.ndarray, y_pred: np.ndarray, path: str | Path, *, ti
     from windcam.io import pyplot, save_figure_atomic
 
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(4.8, 4.6), constrained_layout=True)
-    ax.scatter(y_true, y_pred, s=6, alpha=0.35, edgecolors="none")
+    fig, ax = plt.subplots(figsize=(6.4, 6.0), constrained_layout=True)
+    n = len(np.asarray(y_true))
+    ax.scatter(y_true, y_pred, s=36 if n < 100 else 14, alpha=0.9 if n < 100 else 0.55, color="tab:blue",
+               edgecolors="white", linewidths=0.5, zorder=3)
     top = float(max(np.max(y_true, initial=1), np.max(y_pred, initial=1))) * 1.05
     ax.plot([0, top], [0, top], "k--", lw=1, label="y = x")
-    ax.set(xlim=(0, top), ylim=(min(0, float(np.min(y_pred, initial=0))), top), xlabel="label (station) wind, km/h",
+    bottom = min(-0.03 * top, float(np.min(y_pred, initial=0)))
+    ax.set(xlim=(-0.03 * top, top), ylim=(bottom, top), xlabel="label (station) wind, km/h",
            ylabel="predicted wind, km/h", title=title)
     ax.legend(loc="upper left")
     ax.grid(alpha=0.3)

@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-__all__ = ["CSS", "embed_png", "interval_table", "render_report"]
+__all__ = ["CSS", "METRIC_LABELS", "embed_png", "interval_table", "metric_label", "render_report"]
 
 CSS = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}
@@ -17,17 +17,45 @@ th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}img{max-widt
 
 
 def _fmt(v: Any) -> str:
+    if v is None:
+        return "–"
     if isinstance(v, float):
         return "–" if math.isnan(v) else f"{v:.4g}"
     return html.escape(str(v))
 
 
+#: What a person reads for each metric key of :mod:`windcam.evaluate.metrics` (a key not
+#: named here is shown with its underscores as spaces).
+METRIC_LABELS = {
+    "mae_kmh": "mean absolute error, km/h", "rmse_kmh": "root mean square error, km/h", "r2": "R²",
+    "mape_pct": "mean absolute percentage error, %", "pearson_r": "Pearson r",
+    "bin_accuracy": "share in the right 5 km/h class", "baseline_mae_kmh": "baseline's mean absolute error, km/h",
+    "baseline_rmse_kmh": "baseline's root mean square error, km/h",
+    "mae_minus_baseline_kmh": "mean absolute error − the baseline's, km/h",
+    "mae_over_baseline": "mean absolute error ÷ the baseline's", "mae_0_10_kmh": "mean absolute error at 0–10 km/h",
+    "mae_10_20_kmh": "mean absolute error at 10–20 km/h", "mae_20_35_kmh": "mean absolute error at 20–35 km/h",
+    "mae_over_35_kmh": "mean absolute error above 35 km/h", "accuracy": "accuracy", "macro_f1": "macro F1",
+    "random_baseline_accuracy": "random classifier's accuracy",
+    "accuracy_minus_baseline": "accuracy − the random classifier's",
+}
+
+
+def metric_label(name: str) -> str:
+    """A metric key as a person reads it (:data:`METRIC_LABELS`)."""
+    return METRIC_LABELS.get(name, name.replace("_", " "))
+
+
 def interval_table(metrics: dict[str, Any]) -> str:
+    """Each metric with a value, its interval where there is one: ``–`` once where it has no
+    value or no interval (too few days or segments to resample)."""
     rows = []
     for name, v in metrics.items():
         if isinstance(v, dict) and "value" in v:
-            rows.append(f"<tr><td>{html.escape(name)}</td><td>{_fmt(v['value'])}</td>"
-                        f"<td>{_fmt(v['ci95_low'])} – {_fmt(v['ci95_high'])}</td></tr>")
+            lo, hi = v.get("ci95_low"), v.get("ci95_high")
+            known = all(isinstance(x, (int, float)) and math.isfinite(x) for x in (lo, hi))
+            interval = f"{_fmt(lo)} – {_fmt(hi)}" if known and lo != hi else "–"
+            rows.append(f"<tr><td>{html.escape(metric_label(name))}</td><td>{_fmt(v['value'])}</td>"
+                        f"<td>{interval}</td></tr>")
     return "<table><tr><th>metric</th><th>value</th><th>95 % interval</th></tr>" + "".join(rows) + "</table>"
 
 

@@ -86,13 +86,52 @@ def occluder_share(frames: np.ndarray, *, delta: int = 20, min_size_frac: float 
     return worst / float(frames[0].size)
 
 
-def view_problem(grey: Sequence[np.ndarray], *, dark_luma: float, min_contrast: float) -> str:
+#: A pair of frames is unchanged when fewer than this share of its pixels differ by more
+#: than :data:`CHANGE_LEVEL` grey levels (measured: a looped still encoded by H.264 has 0 in
+#: every pair; real calm footage, 0.23 and more — docs/reliability.md, case "frozen").
+UNCHANGED_SHARE = 0.001
+CHANGE_LEVEL = 2
+#: The reason a frozen segment is not read.
+FROZEN = ("frozen view (the frames do not change: a stuck camera or a frozen stream, or one sending fewer than "
+          "2 frames/s)")
+
+
+def unchanged_share(grey: Sequence[np.ndarray]) -> float:
+    """The share of a segment's consecutive frame pairs that are unchanged (fewer than
+    :data:`UNCHANGED_SHARE` of the pixels differ by more than :data:`CHANGE_LEVEL` grey
+    levels, on every second pixel of every second row). A decoded frame sampled twice in a
+    row (a source slower than the sampling) is one frame, not an unchanged pair.
+
+    Parameters
+    ----------
+    grey : sequence of ndarray, shape (h, w), uint8
+        The segment's luma frames, in order.
+
+    Returns
+    -------
+    float
+        In [0, 1]; 1 when every sampled frame is the same decoded frame, 0 for fewer than two frames.
+    """
+    frames = [g for k, g in enumerate(grey) if k == 0 or g is not grey[k - 1]]
+    if len(frames) < 2:
+        return 1.0 if len(grey) >= 2 else 0.0
+    same = 0
+    for a, b in zip(frames, frames[1:], strict=False):
+        d = cv2.absdiff(a[::2, ::2], b[::2, ::2])
+        same += int(np.count_nonzero(d > CHANGE_LEVEL) < UNCHANGED_SHARE * d.size)
+    return same / (len(frames) - 1)
+
+
+def view_problem(grey: Sequence[np.ndarray], *, dark_luma: float, min_contrast: float,
+                 frozen_share: float = 1.01) -> str:
     """Why a segment's view cannot be read, or ``""``.
 
-    Too dark (the median frame's mean luma below ``dark_luma``: night, a covered lens) or
+    Too dark (the median frame's mean luma below ``dark_luma``: night, a covered lens),
     without contrast (the median frame's luma standard deviation below ``min_contrast``: a
-    blank or covered view, thick fog). A reason, never a wild number. The medians are taken
-    over every ``len(grey) // 4``-th frame (every frame when there are fewer than eight).
+    blank or covered view, thick fog), or frozen (at least ``frozen_share`` of its
+    consecutive frame pairs unchanged, :func:`unchanged_share`: a stuck camera, a frozen
+    stream). A reason, never a wild number. The medians are taken over every
+    ``len(grey) // 4``-th frame (every frame when there are fewer than eight).
 
     Parameters
     ----------
@@ -104,6 +143,10 @@ def view_problem(grey: Sequence[np.ndarray], *, dark_luma: float, min_contrast: 
     min_contrast : float
         Luma standard deviation, grey levels, below which the view has no contrast
         (:class:`~windcam.estimate.config.EstimateConfig`'s ``min_contrast``).
+    frozen_share : float, optional
+        Share of unchanged frame pairs from which the view is frozen
+        (:class:`~windcam.estimate.config.EstimateConfig`'s ``frozen_share``). Default
+        above 1: never.
 
     Returns
     -------
@@ -120,4 +163,6 @@ def view_problem(grey: Sequence[np.ndarray], *, dark_luma: float, min_contrast: 
     if spread < min_contrast:
         return (f"view without contrast (luma spread {spread:.1f} < {min_contrast:g}: a blank or covered view, "
                 "thick fog)")
+    if frozen_share <= 1 and len(grey) >= 2 and unchanged_share(grey) >= frozen_share:
+        return FROZEN
     return ""

@@ -17,7 +17,7 @@ from windcam.errors import VideoError
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["VideoInfo", "decode_container", "iter_frames", "luma", "probe"]
+__all__ = ["VideoInfo", "decode_container", "iter_frames", "luma", "no_video_stream", "probe"]
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,7 @@ def _open(path: str | Path) -> av.container.InputContainer:
         raise VideoError(f"{path}: cannot open video ({exc})") from None
 
 
-def _no_video_stream(c: av.container.InputContainer, name: str | Path) -> VideoError:
+def no_video_stream(c: av.container.InputContainer, name: str | Path) -> VideoError:
     """The error for a container without a video stream, saying what FFmpeg read it as
     (a corrupt file can probe as, e.g., LRC lyrics with one subtitle stream)."""
     kinds = [s.type for s in c.streams]
@@ -53,7 +53,7 @@ def probe(path: str | Path) -> VideoInfo:
     """Stream facts without decoding."""
     with _open(path) as c:
         if not c.streams.video:
-            raise _no_video_stream(c, path)
+            raise no_video_stream(c, path)
         if c.format.name == "image2" or c.format.name.endswith("_pipe"):
             raise VideoError(f"{path}: is a still image ({c.format.name}), not a video")
         s = c.streams.video[0]
@@ -207,7 +207,7 @@ def decode_container(c: av.container.InputContainer, name: str, *, threads: int 
     path = name
     try:
         if not c.streams.video:
-            raise _no_video_stream(c, path)
+            raise no_video_stream(c, path)
         s = c.streams.video[0]
         s.thread_type = "AUTO"
         s.codec_context.thread_count = threads

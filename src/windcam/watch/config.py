@@ -26,6 +26,10 @@ class WatchConfig(StageConfig):
                                                                    "s (doubled on each failure).")
     reconnect_max_s: float = Field(30.0, gt=0, le=3600, description="Longest wait before reopening a lost "
                                                                     "stream, s.")
+    retry_forever: bool = Field(False, description="Keep reopening a stream or device that never opened, or "
+                                                   "whose server answers with an HTTP 4xx (by default the watch "
+                                                   "ends with an error: a wrong address never starts working); a "
+                                                   "stream that was read and dropped is always reopened.")
     follow_idle_s: float = Field(20.0, gt=0, le=86_400, description="A followed file that has not grown for "
                                                                     "this long has ended, s.")
     folder_poll_s: float = Field(1.0, gt=0, le=3600, description="How often a watched folder is listed, s.")

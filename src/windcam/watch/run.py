@@ -29,7 +29,7 @@ from windcam.estimate.segments import Segment
 from windcam.timeutil import iso_utc
 from windcam.watch.config import WatchConfig
 from windcam.watch.sink import SegmentLog
-from windcam.watch.sources import Run, SourceSpec, classify_source, iter_runs
+from windcam.watch.sources import Opened, Run, SourceSpec, classify_source, iter_runs
 
 logger = logging.getLogger(__name__)
 
@@ -38,6 +38,7 @@ __all__ = ["LiveState", "WatchResult", "watch"]
 #: Reasons a watch writes for segments it did not read.
 BEHIND = "skipped: the estimate fell behind the stream"
 LOST = "stream lost"
+NOT_READ = "not read (one segment in"
 RESIZED = "the frames changed size mid-segment; the segments start again"
 #: The clock of a stream whose sender reports its wall clock (RTSP's RTCP sender reports).
 RTCP = "stream (RTCP sender reports)"
@@ -45,15 +46,44 @@ RTCP = "stream (RTCP sender reports)"
 
 @dataclass
 class WatchResult:
-    """Counts of one watch: rows written, with an estimate, skipped (behind), not read by
-    choice (``every``), lost (gaps), and the latency from segment end to row, s."""
+    """Counts of one watch: rows written, and each row's one outcome — with an estimate,
+    read without one (``no_estimate``, by reason in ``reasons``: a frozen or dark view, no
+    crown, …), skipped (behind), not read by choice (``every``), lost (gaps) — so that
+    ``rows == estimated + no_estimate + behind + not_read + lost``; and the latency from
+    segment end to row, s."""
 
     rows: int = 0
     estimated: int = 0
+    no_estimate: int = 0
     behind: int = 0
     not_read: int = 0
     lost: int = 0
+    reasons: dict[str, int] = field(default_factory=dict)
     latency_s: list[float] = field(default_factory=list)
+
+    def count(self, row: dict, reason: str) -> None:
+        """Count one written row under its one outcome.
+
+        Parameters
+        ----------
+        row : dict
+            The row (its ``n_trees``).
+        reason : str
+            Why the decoding thread did not hand it over to be read, or ``""``.
+        """
+        self.rows += 1
+        if row["n_trees"] > 0:
+            self.estimated += 1
+        elif reason == BEHIND:
+            self.behind += 1
+        elif reason == LOST:
+            self.lost += 1
+        elif reason.startswith(NOT_READ):
+            self.not_read += 1
+        else:
+            self.no_estimate += 1
+            why = row["reason"] or "not read, no reason recorded"
+            self.reasons[why] = self.reasons.get(why, 0) + 1
 
 
 class LiveState:
@@ -70,6 +100,11 @@ class LiveState:
         with self._lock:
             self.rows.append(row)
 
+    def count(self, row: dict, reason: str) -> None:
+        """:meth:`WatchResult.count`, under the page's lock."""
+        with self._lock:
+            self.result.count(row, reason)
+
     def snapshot(self) -> tuple[list[dict], dict, dict]:
         with self._lock:
             return list(self.rows), dict(self.meta), _summary(self.result)
@@ -85,6 +120,7 @@ class _Item:
     reason: str = ""
     reset: bool = False
     ready_wall: float = 0.0
+    t1: pd.Timestamp | None = None  # the row's end, when not t0 + clip_s (the last row of a gap)
 
 
 def _clock(run: Run, first_run: bool, start_utc: pd.Timestamp | None) -> tuple[pd.Timestamp, str]:
@@ -122,6 +158,7 @@ def _segments(runs: Iterator[Run], spec, cfg: WatchConfig, start_utc: pd.Timesta
         for run in runs:
             asm = ClipAssembler(spec)
             origin: pd.Timestamp | None = None
+            last_end: pd.Timestamp | None = None
             size = None
             for pts, frame in run.frames:
                 if stop.is_set():
@@ -130,10 +167,8 @@ def _segments(runs: Iterator[Run], spec, cfg: WatchConfig, start_utc: pd.Timesta
                     origin, clock = _clock(run, first_run, start_utc)
                     clocks.append(clock)
                     first_run = False
-                    if lost_since is not None:  # the gap a lost stream left, one row per segment's time
-                        gap = (origin - lost_since).total_seconds()
-                        for k in range(int(gap // clip_s)):
-                            out.put(_Item(lost_since + pd.Timedelta(seconds=k * clip_s), reason=LOST))
+                    if lost_since is not None:
+                        _gap_rows(out, lost_since, origin, clip_s, run.name)
                         lost_since = None
                     out.put(_Item(origin, reset=True))
                 if size is not None and (frame.width, frame.height) != size:
@@ -156,24 +191,40 @@ def _segments(runs: Iterator[Run], spec, cfg: WatchConfig, start_utc: pd.Timesta
                             logger.info("%s: the sender's clock (RTCP) is known from segment %d on; the %d "
                                         "before it are on the arrival clock", run.name, w.index + 1, w.index)
                     t0 = origin + pd.Timedelta(seconds=round(w.start_s - (asm.first_pts or 0.0), 6))  # to 1 µs
+                    last_end = t0 + pd.Timedelta(seconds=clip_s)
                     seg = segment_of(w, asm)
                     count += 1
                     if (count - 1) % cfg.every:
-                        out.put(_Item(t0, reason=f"not read (one segment in {cfg.every})"))
+                        out.put(_Item(t0, reason=f"{NOT_READ} {cfg.every})"))
                     elif _room(waiting, live, stop):
                         out.put(_Item(t0, seg=seg, ready_wall=time.time()))
                     else:
                         out.put(_Item(t0, reason=BEHIND))
             if run.ended == "lost" and origin is not None:
-                lost_since = origin + pd.Timedelta(seconds=asm.duration_s())
+                # the gap starts where the last whole segment ended (the frames after it, too few for a
+                # segment, are lost with the stream)
+                lost_since = last_end if last_end is not None and last_end >= origin else origin
     except BaseException as exc:  # handed to the reading thread
         out.put(exc)
     finally:
         out.put(None)
 
 
-def _row(t0: pd.Timestamp, clip_s: float, est: SegmentEstimate | None, reason: str = "") -> dict:
-    t1 = t0 + pd.Timedelta(seconds=clip_s)
+def _gap_rows(out: queue.Queue, since: pd.Timestamp, until: pd.Timestamp, clip_s: float, name: str) -> None:
+    """The rows of a lost stream's gap: from the end of the last segment read to the new
+    run's first frame, tiled by segments, the last one cut short, so that no instant is
+    left out; and a line saying the stream is back."""
+    gap = (until - since).total_seconds()
+    n = max(0, math.ceil(gap / clip_s - 1e-9))
+    for k in range(n):
+        t0 = since + pd.Timedelta(seconds=k * clip_s)
+        out.put(_Item(t0, reason=LOST, t1=min(t0 + pd.Timedelta(seconds=clip_s), until)))
+    logger.warning("%s: the stream is back after %.1f s lost (%d segment row(s) 'stream lost')", name, gap, n)
+
+
+def _row(t0: pd.Timestamp, clip_s: float, est: SegmentEstimate | None, reason: str = "",
+         t1: pd.Timestamp | None = None) -> dict:
+    t1 = t1 if t1 is not None else t0 + pd.Timedelta(seconds=clip_s)
     f = est.fused if est is not None else None
 
     def value(v: float | None) -> float:
@@ -201,6 +252,7 @@ def watch(source: str, out: str | Path, *, model: str | Path = "default", detect
     clock, as ``watch.json`` says. ``state_hook`` receives the :class:`LiveState` the live
     page reads, before the first frame.
     """
+    from windcam.estimate.crowns import check_crowns, given_crowns
     from windcam.estimate.pipeline import LiveCrowns, open_estimate_detector, uses_crown_map
     from windcam.estimate.run import open_motion_model
     from windcam.io import check_out_folder, folder_lock, write_json_atomic
@@ -208,12 +260,24 @@ def watch(source: str, out: str | Path, *, model: str | Path = "default", detect
     from windcam.video.names import start_or_none
 
     cfg = cfg or WatchConfig()
+    # every check before anything is written: a failed start leaves no --out behind
     spec_src = classify_source(str(source))
     out = check_out_folder(out)
+    start = start_or_none("stream", start_utc) if start_utc is not None else None
+    if crowns is not None:
+        check_crowns(crowns)
     main = open_motion_model(model, threads=cfg.estimate.threads, backend=backend)
     det = open_estimate_detector(detector, backend=detector_backend, cfg=cfg.estimate,
                                  surveying=crowns is None and uses_crown_map(cfg.estimate))
-    start = start_or_none("stream", start_utc) if start_utc is not None else None
+    opened = _probe(spec_src, cfg)
+    try:
+        if crowns is not None and opened.frame_wh is not None:
+            given_crowns(crowns, frame_wh=opened.frame_wh, cfg=cfg.estimate.crowns,
+                         nms_iou=cfg.estimate.detect.iou_threshold, conf_threshold=cfg.estimate.detect.conf_threshold,
+                         min_crown_px=cfg.estimate.min_crown_px)
+    except BaseException:
+        opened.close()
+        raise
     live = LiveCrowns(main.spec, cfg.estimate, given=crowns, detector=det)
     stop = stop or threading.Event()
     out.mkdir(parents=True, exist_ok=True)
@@ -226,12 +290,30 @@ def watch(source: str, out: str | Path, *, model: str | Path = "default", detect
             state_hook(state)
         log = SegmentLog(out)
         try:
-            _loop(spec_src, main, det, live, cfg, start, log, state, out, stop, on_row, write_json_atomic)
+            _loop(spec_src, main, det, live, cfg, start, log, state, out, stop, on_row, write_json_atomic,
+                  opened.container)
         finally:
             stop.set()
+            opened.close()  # when the watch ends before its first run took it
             log.close()
             write_json_atomic(out / "watch.json", {**state.meta, **_summary(state.result)})
     return state.result
+
+
+def _probe(spec_src: SourceSpec, cfg: WatchConfig) -> Opened:
+    """The source opened once before the watch starts
+    (:func:`~windcam.watch.sources.probe_source`); a stream that cannot be opened ends the
+    watch at once unless ``retry_forever``."""
+    from windcam.errors import VideoError
+    from windcam.watch.sources import Opened, probe_source
+
+    try:
+        return probe_source(spec_src, open_timeout_s=cfg.open_timeout_s, read_timeout_s=cfg.read_timeout_s)
+    except VideoError as exc:
+        if not (spec_src.live and cfg.retry_forever):
+            raise
+        logger.warning("%s; trying again for as long as the watch runs (retry_forever)", exc)
+        return Opened(None)
 
 
 def _summary(result: WatchResult) -> dict:
@@ -241,12 +323,13 @@ def _summary(result: WatchResult) -> dict:
     def quantile(q: float) -> float | None:
         return round(lat[min(len(lat) - 1, int(q * len(lat)))], 4) if lat else None
 
-    return {"rows": result.rows, "estimated": result.estimated, "behind": result.behind, "lost": result.lost,
-            "not_read": result.not_read, "latency_s_median": quantile(0.5), "latency_s_p95": quantile(0.95)}
+    return {"rows": result.rows, "estimated": result.estimated, "no_estimate": result.no_estimate,
+            "behind": result.behind, "lost": result.lost, "not_read": result.not_read,
+            "reasons": dict(result.reasons), "latency_s_median": quantile(0.5), "latency_s_p95": quantile(0.95)}
 
 
 def _loop(spec_src: SourceSpec, main, det, live, cfg: WatchConfig, start, log: SegmentLog, state: LiveState,
-          out: Path, stop: threading.Event, on_row, write_json) -> None:
+          out: Path, stop: threading.Event, on_row, write_json, first: object = None) -> None:
     from windcam.estimate.pipeline import read_segment
 
     q: queue.Queue = queue.Queue()
@@ -254,7 +337,8 @@ def _loop(spec_src: SourceSpec, main, det, live, cfg: WatchConfig, start, log: S
     clocks: list[str] = []
     runs = iter_runs(spec_src, stop=stop, open_timeout_s=cfg.open_timeout_s, read_timeout_s=cfg.read_timeout_s,
                      reconnect_min_s=cfg.reconnect_min_s, reconnect_max_s=cfg.reconnect_max_s,
-                     follow_idle_s=cfg.follow_idle_s, poll_s=cfg.folder_poll_s, settle_s=cfg.folder_settle_s)
+                     follow_idle_s=cfg.follow_idle_s, poll_s=cfg.folder_poll_s, settle_s=cfg.folder_settle_s,
+                     retry_forever=cfg.retry_forever, first=first)
     thread = threading.Thread(target=_segments, args=(runs, main.spec, cfg, start, q, stop, waiting, clocks,
                                                       spec_src.live),
                               name="watch:decode", daemon=True)
@@ -287,13 +371,9 @@ def _loop(spec_src: SourceSpec, main, det, live, cfg: WatchConfig, start, log: S
                     waiting.release()
                 if live.changed:
                     state.crowns_png = live.png(item.seg)
-            row = _row(item.t0, main.spec.clip_s, est, item.reason)
+            row = _row(item.t0, main.spec.clip_s, est, item.reason, item.t1)
             log.append(row)
-            result.rows += 1
-            result.estimated += int(row["n_trees"] > 0)
-            result.behind += int(item.reason == BEHIND)
-            result.lost += int(item.reason == LOST)
-            result.not_read += int(item.reason.startswith("not read"))
+            state.count(row, item.reason)
             if item.seg is not None:
                 result.latency_s.append(time.time() - item.ready_wall)
                 if len(result.latency_s) > 10_000:

@@ -50,8 +50,10 @@ td { padding: .1em .8em .1em 0; }
 <svg id="plot" viewBox="0 0 1000 280" preserveAspectRatio="none" data-points="0" role="img"
      aria-label="fused wind per segment"></svg>
 <table><tr><td>segments</td><td id="rows">0</td><td>with an estimate</td><td id="estimated">0</td>
+<td>without one</td><td id="no_estimate">0</td>
 <td>skipped (behind)</td><td id="behind">0</td><td>lost</td><td id="lost">0</td>
-<td>not read</td><td id="not_read">0</td></tr></table>
+<td>not read (--every)</td><td id="not_read">0</td></tr></table>
+<p class="muted" id="reasons"></p>
 <p class="muted">times: <span id="clock">?</span> clock; crowns: <span id="route">?</span></p>
 <h2>Crown map</h2><img id="crowns" alt="crown map on the latest frame" src="crowns.png">
 <script>
@@ -73,12 +75,25 @@ function draw(rows) {
     svg.appendChild(el("line", {x1: 40, x2: 990, y1: y(v), y2: y(v), stroke: "#eee"}));
     const lab = el("text", {x: 2, y: y(v) + 4, "font-size": 11, fill: "#888"}); lab.textContent = v;
     svg.appendChild(lab); }
-  const band = pts.filter(r => r.lo_kmh !== null && r.hi_kmh !== null);
-  if (band.length > 1) svg.appendChild(el("polygon", {fill: "#cfe3f5", points:
-    band.map(r => `${x(r)},${y(r.hi_kmh)}`).concat(band.slice().reverse().map(r => `${x(r)},${y(r.lo_kmh)}`))
-        .join(" ")}));
-  if (pts.length) svg.appendChild(el("polyline", {fill: "none", stroke: "#1f77b4", "stroke-width": 2,
-    points: pts.map(r => `${x(r)},${y(r.wind_kmh)}`).join(" ")}));
+  const unit = el("text", {x: 2, y: 12, "font-size": 11, fill: "#555"}); unit.textContent = "km/h";
+  svg.appendChild(unit);
+  // runs of consecutive rows with a reading: a segment without one (not read, lost, frozen) is a gap
+  const runs = [[]];
+  for (const r of rows) {
+    if (r.wind_kmh === null) { if (runs[runs.length - 1].length) runs.push([]); }
+    else runs[runs.length - 1].push(r);
+  }
+  svg.setAttribute("data-runs", String(runs.filter(run => run.length).length));
+  for (const run of runs) {
+    const band = run.filter(r => r.lo_kmh !== null && r.hi_kmh !== null);
+    if (band.length > 1) svg.appendChild(el("polygon", {fill: "#cfe3f5", points:
+      band.map(r => `${x(r)},${y(r.hi_kmh)}`).concat(band.slice().reverse().map(r => `${x(r)},${y(r.lo_kmh)}`))
+          .join(" ")}));
+    if (run.length > 1) svg.appendChild(el("polyline", {fill: "none", stroke: "#1f77b4", "stroke-width": 2,
+      points: run.map(r => `${x(r)},${y(r.wind_kmh)}`).join(" ")}));
+    else if (run.length === 1) svg.appendChild(el("circle", {cx: x(run[0]), cy: y(run[0].wind_kmh), r: 3,
+      fill: "#1f77b4"}));
+  }
   for (const [r, anchor] of [[rows[0], "start"], [rows[rows.length - 1], "end"]]) {
     const lab = el("text", {x: x(r), y: 278, "font-size": 11, fill: "#888", "text-anchor": anchor});
     lab.textContent = r.t_start_utc.slice(11, 19) + " UTC"; svg.appendChild(lab); }
@@ -88,8 +103,10 @@ async function refresh() {
     const resp = await fetch("segments.json", {cache: "no-store"});
     const doc = await resp.json();
     draw(doc.rows);
-    for (const k of ["rows", "estimated", "behind", "lost", "not_read"])
+    for (const k of ["rows", "estimated", "no_estimate", "behind", "lost", "not_read"])
       document.getElementById(k).textContent = doc.counts[k];
+    document.getElementById("reasons").textContent = Object.entries(doc.counts.reasons || {})
+      .map(([why, n]) => `${why}: ${n}`).join("; ");
     document.getElementById("source").textContent = doc.meta.source || "";
     document.getElementById("clock").textContent = doc.meta.clock || "?";
     document.getElementById("route").textContent = doc.meta.crowns_route || "?";
@@ -113,8 +130,9 @@ refresh(); setInterval(refresh, 2000);
 class LiveServer:
     """The live page on ``address`` in a daemon thread; :meth:`close` stops it."""
 
-    def __init__(self, address: tuple[str, int], state: LiveState, csv_path: Path) -> None:
-        handler = type("Handler", (_Handler,), {"state": state, "csv_path": csv_path})
+    def __init__(self, address: tuple[str, int], state: LiveState | None, csv_path: Path) -> None:
+        handler: type[_Handler] = type("Handler", (_Handler,), {"state": state, "csv_path": csv_path})
+        self._handler = handler
         try:
             self.httpd = ThreadingHTTPServer(address, handler)
         except OSError as exc:
@@ -123,6 +141,12 @@ class LiveServer:
         self.httpd.daemon_threads = True
         self.thread = threading.Thread(target=self.httpd.serve_forever, name="watch:serve", daemon=True)
         self.thread.start()
+
+    def attach(self, state: LiveState) -> None:
+        """Serve ``state`` (until then the page answers 503: the watch is starting). The
+        server binds its address before the watch opens anything, so a port in use fails
+        the start before any file is written."""
+        self._handler.state = state
 
     @property
     def url(self) -> str:
@@ -135,7 +159,7 @@ class LiveServer:
 
 
 class _Handler(BaseHTTPRequestHandler):
-    state: LiveState
+    state: LiveState | None
     csv_path: Path
     server_version = "windcam-watch"
 
@@ -157,6 +181,9 @@ class _Handler(BaseHTTPRequestHandler):
 
     def do_GET(self) -> None:
         path = self.path.split("?", 1)[0]
+        if self.state is None:
+            self._send(b"the watch is starting\n", "text/plain", HTTPStatus.SERVICE_UNAVAILABLE)
+            return
         rows, meta, counts = self.state.snapshot()
         if path in ("/", "/index.html"):
             self._send(PAGE.encode(), "text/html; charset=utf-8")

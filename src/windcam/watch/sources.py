@@ -22,7 +22,7 @@ from windcam.video.reader import decode_container
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["Run", "SourceSpec", "classify_source", "iter_runs"]
+__all__ = ["PERMANENT", "Opened", "Run", "SourceSpec", "classify_source", "iter_runs", "probe_source"]
 
 _SCHEMES = ("rtsp://", "rtsps://", "rtmp://", "http://", "https://", "udp://", "tcp://", "srt://", "rtp://")
 #: File types a folder drop is read as (videos).
@@ -78,16 +78,87 @@ class Run:
 
 def iter_runs(spec: SourceSpec, *, stop: threading.Event, open_timeout_s: float, read_timeout_s: float,
               reconnect_min_s: float, reconnect_max_s: float, follow_idle_s: float, poll_s: float,
-              settle_s: float, sleep: Callable[[float], bool] | None = None) -> Iterator[Run]:
+              settle_s: float, sleep: Callable[[float], bool] | None = None,
+              retry_forever: bool = False, first: Any = None) -> Iterator[Run]:
     """The runs of ``spec`` until ``stop`` is set (or, for a followed file, until it stops
-    growing for ``follow_idle_s``)."""
+    growing for ``follow_idle_s``; or, for a stream, until its server refuses it with an
+    HTTP 4xx, unless ``retry_forever``); a stream's first run reads ``first``, the container
+    :func:`probe_source` opened, when given."""
     wait = sleep or (lambda s: stop.wait(s))
     if spec.live:
-        yield from _stream_runs(spec, stop, wait, open_timeout_s, read_timeout_s, reconnect_min_s, reconnect_max_s)
+        yield from _stream_runs(spec, stop, wait, open_timeout_s, read_timeout_s, reconnect_min_s, reconnect_max_s,
+                                retry_forever, first)
     elif spec.kind == "file":
         yield Run(spec.target, _follow_frames(Path(spec.target), stop, follow_idle_s, poll_s))
     else:
         yield from _folder_runs(Path(spec.target), stop, wait, poll_s, settle_s)
+
+
+#: FFmpeg's errors for an HTTP 4xx answer: the address is wrong or refused, and asking
+#: again will not change that (``watch`` ends, unless ``retry_forever``).
+PERMANENT = tuple(getattr(av.error, name) for name in ("HTTPBadRequestError", "HTTPUnauthorizedError",
+                                                         "HTTPForbiddenError", "HTTPNotFoundError",
+                                                         "HTTPOtherClientError") if hasattr(av.error, name))
+
+
+@dataclass
+class Opened:
+    """A source opened once before a watch starts (:func:`probe_source`): its frame size
+    (None where not known yet: a folder, or a stream that says only once decoding) and, for
+    a stream or device, the open container its first run reads (not opened twice: a server
+    may take one client)."""
+
+    frame_wh: tuple[int, int] | None
+    container: Any = None
+
+    def close(self) -> None:
+        if self.container is not None:
+            self.container.close()
+            self.container = None
+
+
+def probe_source(spec: SourceSpec, *, open_timeout_s: float, read_timeout_s: float) -> Opened:
+    """Open a watch's source once, before anything is written: a stream or device that
+    cannot be opened, an empty or unreadable file, or one without a video stream is a
+    :class:`~windcam.errors.VideoError` at once. A folder has nothing to open yet.
+
+    Parameters
+    ----------
+    spec : SourceSpec
+        The source.
+    open_timeout_s, read_timeout_s : float
+        As for the watch (:class:`~windcam.watch.config.WatchConfig`).
+
+    Returns
+    -------
+    Opened
+
+    Raises
+    ------
+    VideoError
+    """
+    from windcam.video.reader import no_video_stream
+
+    if spec.kind == "folder":
+        return Opened(None)
+    if spec.kind == "file" and Path(spec.target).stat().st_size == 0:
+        raise VideoError(f"{spec.target}: the file is empty; start the watch once the recorder has written to it")
+    try:
+        c = (_open_stream(spec, open_timeout_s, read_timeout_s) if spec.live else
+             av.open(spec.target, options={"skip_estimate_duration_from_pts": "1"}))
+    except (av.error.FFmpegError, OSError, ValueError) as exc:
+        hint = ("; check the address and that the camera serves it, or keep trying (retry_forever)" if spec.live
+                else "")
+        raise VideoError(f"{spec.target}: cannot open ({exc}){hint}", settings=("retry_forever",)) from None
+    if not c.streams.video:
+        error = no_video_stream(c, spec.target)
+        c.close()
+        raise error
+    ctx = c.streams.video[0].codec_context
+    opened = Opened((int(ctx.width), int(ctx.height)) if ctx.width and ctx.height else None, c)
+    if not spec.live:
+        opened.close()  # a file is followed through its own reader
+    return opened
 
 
 def _open_stream(spec: SourceSpec, open_timeout_s: float, read_timeout_s: float) -> av.container.InputContainer:
@@ -97,12 +168,22 @@ def _open_stream(spec: SourceSpec, open_timeout_s: float, read_timeout_s: float)
 
 
 def _stream_runs(spec: SourceSpec, stop: threading.Event, wait: Callable[[float], bool], open_timeout_s: float,
-                 read_timeout_s: float, backoff_min_s: float, backoff_max_s: float) -> Iterator[Run]:
+                 read_timeout_s: float, backoff_min_s: float, backoff_max_s: float,
+                 retry_forever: bool = False, first: Any = None) -> Iterator[Run]:
+    """A stream's or device's runs (the first from ``first``, a container already open): a
+    dropped one is reopened with backoff for as long as the watch runs; an HTTP 4xx answer
+    (:data:`PERMANENT`) ends the watch with a :class:`~windcam.errors.VideoError` unless
+    ``retry_forever``."""
     backoff = backoff_min_s
     while not stop.is_set():
         try:
-            container = _open_stream(spec, open_timeout_s, read_timeout_s)
+            container, first = (first, None) if first is not None else (_open_stream(spec, open_timeout_s,
+                                                                                     read_timeout_s), None)
         except (av.error.FFmpegError, OSError) as exc:
+            if isinstance(exc, PERMANENT) and not retry_forever:
+                raise VideoError(f"{spec.target}: the server refuses it ({exc}); not retried: a wrong address "
+                                 "does not start working; or keep trying (retry_forever)",
+                                 settings=("retry_forever",)) from None
             logger.warning("%s: cannot open (%s); trying again in %.0f s", spec.target, exc, backoff)
             if wait(backoff):
                 return

@@ -50,6 +50,10 @@ def resolve_lst_offset(explicit: float | None, lat: float | None, lon: float | N
         Neither an explicit offset nor coordinates are available.
     """
     if explicit is not None:
+        from windcam.config import validate_config
+        from windcam.weather.config import WeatherConfig
+
+        validate_config(WeatherConfig, {"lst_offset_h": explicit}, source=source)  # its range's one owner
         if lat is not None and lon is not None:
             derived = lst_offset_from_coords(lat, lon)
             if derived != explicit:

@@ -1,0 +1,176 @@
+"""The reader apart from the labels (issue #43): every per-tree reading against that tree's
+own true local wind, with the estimate's own crowns, on simulated fixed-camera campaigns.
+
+    windcam sim -c benchmarks/estimate/phase2_fixed.yaml --out SIM
+    python benchmarks/estimate/reader.py SIM [NAME=SIM2 …] --out OUT [--model default]
+
+Each video goes through the estimate's own path (a still camera's crown map, the shipped
+detector, c_min 0 so every crown is kept; :func:`windcam.bench.phase2.run_campaign`). Each
+crown read is matched to the simulator's crown boxes of its segment (Hungarian on IoU,
+at least ``--min-iou``), and compared with that tree's own mean local wind over the same
+2.7 s. Reported: per-tree MAE and bias, by species, crown height (px), true wind and
+campaign (a capture condition per campaign: ``clean=SIM1 crf40=SIM2``); the share of the
+per-tree error variance that is a constant offset per tree and session; and beside it the
+fused estimate (weighted, c_min 0.4) against the station, with the floor (the trees' own
+mean wind against the station: the label noise no reader can beat).
+
+Writes ``reader_trees.csv`` (one row per matched reading), ``reader.json`` and
+``reader.md`` into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import linear_sum_assignment
+
+from windcam.bench.phase2 import run_campaign, segment_table
+from windcam.estimate.config import EstimateConfig
+from windcam.estimate.pipeline import open_estimate_detector
+from windcam.estimate.run import open_motion_model
+
+logger = logging.getLogger("reader")
+
+HEIGHT_BINS_PX = (0, 32, 48, 64, 96, 128, 1e9)
+WIND_BINS_KMH = (0, 10, 20, 35, 50, 1e9)
+
+
+def _iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """IoU of boxes a (n, 4) with boxes b (m, 4): (n, m)."""
+    x1 = np.maximum(a[:, None, 0], b[None, :, 0])
+    y1 = np.maximum(a[:, None, 1], b[None, :, 1])
+    x2 = np.minimum(a[:, None, 2], b[None, :, 2])
+    y2 = np.minimum(a[:, None, 3], b[None, :, 3])
+    inter = np.clip(x2 - x1, 0, None) * np.clip(y2 - y1, 0, None)
+    area = lambda z: (z[:, 2] - z[:, 0]) * (z[:, 3] - z[:, 1])  # noqa: E731
+    return inter / (area(a)[:, None] + area(b)[None, :] - inter)
+
+
+def segment_truth(truth: pd.DataFrame, start_s: float, clip_s: float) -> pd.DataFrame:
+    """Each tree at least half in view over a segment: its median box, mean true wind and species."""
+    t_s = truth["t_ns"] / 1e9
+    rows = truth[(t_s >= start_s) & (t_s < start_s + clip_s) & (truth["visible_frac"] >= 0.5)]
+    return rows.groupby("tree_id").agg(x1=("x1", "median"), y1=("y1", "median"), x2=("x2", "median"),
+                                       y2=("y2", "median"), tree_kmh=("wind_kmh", "mean"),
+                                       species=("species", "first")).reset_index()
+
+
+def match_trees(readings: pd.DataFrame, truth: pd.DataFrame, *, min_iou: float) -> pd.DataFrame:
+    """Each reading of one segment with the truth tree it shows (Hungarian on IoU of its crop
+    window and the tree's box; unmatched readings are left out)."""
+    if readings.empty or truth.empty:
+        return readings.iloc[:0].assign(tree_id=[], tree_kmh=[], species=[], height_px=[])
+    iou = _iou(readings[["x1", "y1", "x2", "y2"]].to_numpy(float), truth[["x1", "y1", "x2", "y2"]].to_numpy(float))
+    r, c = linear_sum_assignment(-iou)
+    keep = iou[r, c] >= min_iou
+    r, c = r[keep], c[keep]
+    t = truth.iloc[c].reset_index(drop=True)
+    return readings.iloc[r].reset_index(drop=True).assign(
+        tree_id=t["tree_id"].to_numpy(), tree_kmh=t["tree_kmh"].to_numpy(), species=t["species"].to_numpy(),
+        height_px=(t["y2"] - t["y1"]).to_numpy())
+
+
+def read_campaign(sim: Path, name: str, model, detector, cfg: EstimateConfig, *,
+                  min_iou: float) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Every crown of every segment read by ``model`` (key ``reader``), matched to its tree's truth."""
+    rows = run_campaign(sim, name, {"reader": model}, detector, cfg)
+    matched = []
+    for video, g in rows[rows["track_id"] >= 0].groupby("video"):
+        truth = pd.read_csv(sim / "truth" / f"{video}.csv.gz")
+        if "species" not in truth:
+            truth["species"] = ""
+        for segment, s in g.groupby("segment"):
+            matched.append(match_trees(s, segment_truth(truth, segment * model.spec.clip_s, model.spec.clip_s),
+                                       min_iou=min_iou))
+    trees = pd.concat(matched, ignore_index=True) if matched else rows.iloc[:0]
+    return trees, rows
+
+
+def _stats(err: pd.Series) -> dict:
+    return {"n": int(len(err)), "mae_kmh": round(float(err.abs().mean()), 2) if len(err) else None,
+            "bias_kmh": round(float(err.mean()), 2) if len(err) else None}
+
+
+def summarise(trees: pd.DataFrame, rows: pd.DataFrame, *, c_min: float) -> dict:
+    """Per-tree error against each tree's own wind, by group; fused against the station; the floor."""
+    err = trees["reader_kmh"] - trees["tree_kmh"]
+    out = {"per_tree": _stats(err), "per_tree_vs_station": _stats(trees["reader_kmh"] - trees["station_kmh"]),
+           "tree_vs_station": _stats(trees["tree_kmh"] - trees["station_kmh"])}
+    out["by_species"] = {k: _stats(e) for k, e in err.groupby(trees["species"])}
+    out["by_height_px"] = {str(k): _stats(e) for k, e in err.groupby(pd.cut(trees["height_px"], HEIGHT_BINS_PX),
+                                                                      observed=True)}
+    out["by_true_wind_kmh"] = {str(k): _stats(e) for k, e in err.groupby(pd.cut(trees["tree_kmh"], WIND_BINS_KMH),
+                                                                           observed=True)}
+    out["by_campaign"] = {k: _stats(e) for k, e in err.groupby(trees["campaign"])}
+    # the share of the error's variance that is one offset per tree and session
+    offset = err.groupby([trees["campaign"], trees["video"], trees["tree_id"]]).transform("mean")
+    total = float(err.var()) if len(err) > 1 else float("nan")
+    out["variance_kmh2"] = {"total": round(total, 2), "offset_per_tree_and_session": round(float(offset.var()), 2),
+                            "offset_share": round(float(offset.var()) / total, 3) if total else None}
+    fused = segment_table(rows, "reader_kmh", method="weighted", c_min=c_min)
+    ok = fused["wind_kmh"].notna() & fused["station_kmh"].notna()
+    f_mae = float((fused.loc[ok, "wind_kmh"] - fused.loc[ok, "station_kmh"]).abs().mean())
+    floor = float((fused.loc[ok, "true_kmh"] - fused.loc[ok, "station_kmh"]).abs().mean())
+    out["fused"] = {"segments": int(ok.sum()), "of": int(len(fused)), "mae_vs_station_kmh": round(f_mae, 2),
+                    "floor_kmh": round(floor, 2), "over_floor": round(f_mae / floor, 2) if floor else None}
+    out["matched_readings"] = int(len(trees))
+    out["readings"] = int((rows["track_id"] >= 0).sum())
+    return out
+
+
+def _table(title: str, groups: dict) -> str:
+    lines = [f"| {title} | readings | MAE, km/h | bias, km/h |", "| --- | --- | --- | --- |"]
+    lines += [f"| {k} | {v['n']} | {v['mae_kmh']} | {v['bias_kmh']:+} |" for k, v in groups.items() if v["n"]]
+    return "\n".join(lines)
+
+
+def markdown(s: dict) -> str:
+    p, f = s["per_tree"], s["fused"]
+    head = (f"Per tree against the tree's own wind: MAE **{p['mae_kmh']} km/h**, bias {p['bias_kmh']:+} "
+            f"({p['n']} readings of {s['readings']} matched); against the station "
+            f"{s['per_tree_vs_station']['mae_kmh']}; the tree's own wind against the station (label noise) "
+            f"{s['tree_vs_station']['mae_kmh']}. Offset per tree and session: "
+            f"{s['variance_kmh2']['offset_share']:.0%} of the error variance. Fused (weighted, c_min 0.4) against "
+            f"the station: **{f['mae_vs_station_kmh']}** km/h over {f['segments']} of {f['of']} segments, against a "
+            f"floor of {f['floor_kmh']} ({f['over_floor']}×).")
+    return "\n\n".join([head, _table("species", s["by_species"]), _table("crown height, px", s["by_height_px"]),
+                        _table("tree's true wind, km/h", s["by_true_wind_kmh"]),
+                        _table("campaign", s["by_campaign"])]) + "\n"
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("sims", nargs="+", help="simulated fixed-camera campaigns: SIM or NAME=SIM")
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--model", default="default")
+    ap.add_argument("--detector", default="default")
+    ap.add_argument("--min-iou", type=float, default=0.3)
+    ap.add_argument("--threads", type=int, default=2)
+    args = ap.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    cfg = EstimateConfig.model_validate({"c_min": 0.0, "threads": args.threads})
+    model = open_motion_model(args.model, threads=args.threads)
+    detector = open_estimate_detector(args.detector, cfg=cfg)
+    all_trees, all_rows = [], []
+    for spec in args.sims:
+        name, _, path = spec.rpartition("=")
+        trees, rows = read_campaign(Path(path), name or Path(path).name, model, detector, cfg, min_iou=args.min_iou)
+        all_trees.append(trees)
+        all_rows.append(rows)
+    trees, rows = pd.concat(all_trees, ignore_index=True), pd.concat(all_rows, ignore_index=True)
+    summary = summarise(trees, rows, c_min=EstimateConfig().c_min)
+    args.out.mkdir(parents=True, exist_ok=True)
+    trees.to_csv(args.out / "reader_trees.csv", index=False)
+    (args.out / "reader.json").write_text(json.dumps(summary, indent=1) + "\n")
+    (args.out / "reader.md").write_text(markdown(summary))
+    print(markdown(summary))
+    return summary
+
+
+if __name__ == "__main__":
+    main()
