@@ -14,8 +14,8 @@ per-tree error variance that is a constant offset per tree and session; and besi
 fused estimate (weighted, c_min 0.4) against the station, with the floor (the trees' own
 mean wind against the station: the label noise no reader can beat).
 
-Writes ``reader_trees.csv`` (one row per matched reading), ``reader.json`` and
-``reader.md`` into ``--out``.
+Writes ``reader_trees.csv`` (one row per matched reading), ``reader_rows.csv`` (every
+reading, matched or not), ``reader.json`` and ``reader.md`` into ``--out``.
 """
 
 from __future__ import annotations
@@ -96,6 +96,17 @@ def _stats(err: pd.Series) -> dict:
             "bias_kmh": round(float(err.mean()), 2) if len(err) else None}
 
 
+def _fused(rows: pd.DataFrame, *, c_min: float) -> dict:
+    """The fused estimate (weighted, ``c_min``) against the station, and the floor: the trees'
+    own mean wind against the station over the same segments."""
+    fused = segment_table(rows, "reader_kmh", method="weighted", c_min=c_min)
+    ok = fused["wind_kmh"].notna() & fused["station_kmh"].notna()
+    f_mae = float((fused.loc[ok, "wind_kmh"] - fused.loc[ok, "station_kmh"]).abs().mean())
+    floor = float((fused.loc[ok, "true_kmh"] - fused.loc[ok, "station_kmh"]).abs().mean())
+    return {"segments": int(ok.sum()), "of": int(len(fused)), "mae_vs_station_kmh": round(f_mae, 2),
+            "floor_kmh": round(floor, 2), "over_floor": round(f_mae / floor, 2) if floor else None}
+
+
 def summarise(trees: pd.DataFrame, rows: pd.DataFrame, *, c_min: float) -> dict:
     """Per-tree error against each tree's own wind, by group; fused against the station; the floor."""
     err = trees["reader_kmh"] - trees["tree_kmh"]
@@ -112,15 +123,19 @@ def summarise(trees: pd.DataFrame, rows: pd.DataFrame, *, c_min: float) -> dict:
     total = float(err.var()) if len(err) > 1 else float("nan")
     out["variance_kmh2"] = {"total": round(total, 2), "offset_per_tree_and_session": round(float(offset.var()), 2),
                             "offset_share": round(float(offset.var()) / total, 3) if total else None}
-    fused = segment_table(rows, "reader_kmh", method="weighted", c_min=c_min)
-    ok = fused["wind_kmh"].notna() & fused["station_kmh"].notna()
-    f_mae = float((fused.loc[ok, "wind_kmh"] - fused.loc[ok, "station_kmh"]).abs().mean())
-    floor = float((fused.loc[ok, "true_kmh"] - fused.loc[ok, "station_kmh"]).abs().mean())
-    out["fused"] = {"segments": int(ok.sum()), "of": int(len(fused)), "mae_vs_station_kmh": round(f_mae, 2),
-                    "floor_kmh": round(floor, 2), "over_floor": round(f_mae / floor, 2) if floor else None}
+    out["fused"] = _fused(rows, c_min=c_min)
+    out["fused_by_campaign"] = {k: _fused(g, c_min=c_min) for k, g in rows.groupby("campaign")}
     out["matched_readings"] = int(len(trees))
     out["readings"] = int((rows["track_id"] >= 0).sum())
     return out
+
+
+def _fused_table(groups: dict) -> str:
+    lines = ["| campaign | segments fused | fused vs station, km/h | floor, km/h | ÷ floor |",
+             "| --- | --- | --- | --- | --- |"]
+    lines += [f"| {k} | {v['segments']} of {v['of']} | {v['mae_vs_station_kmh']} | {v['floor_kmh']} | "
+              f"{v['over_floor']} |" for k, v in groups.items()]
+    return "\n".join(lines)
 
 
 def _table(title: str, groups: dict) -> str:
@@ -140,7 +155,7 @@ def markdown(s: dict) -> str:
             f"floor of {f['floor_kmh']} ({f['over_floor']}×).")
     return "\n\n".join([head, _table("species", s["by_species"]), _table("crown height, px", s["by_height_px"]),
                         _table("tree's true wind, km/h", s["by_true_wind_kmh"]),
-                        _table("campaign", s["by_campaign"])]) + "\n"
+                        _table("campaign", s["by_campaign"]), _fused_table(s["fused_by_campaign"])]) + "\n"
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -166,6 +181,7 @@ def main(argv: list[str] | None = None) -> dict:
     summary = summarise(trees, rows, c_min=EstimateConfig().c_min)
     args.out.mkdir(parents=True, exist_ok=True)
     trees.to_csv(args.out / "reader_trees.csv", index=False)
+    rows.to_csv(args.out / "reader_rows.csv", index=False)
     (args.out / "reader.json").write_text(json.dumps(summary, indent=1) + "\n")
     (args.out / "reader.md").write_text(markdown(summary))
     print(markdown(summary))
