@@ -232,3 +232,23 @@ def test_augmented_training_is_deterministic_and_trains_on_other_inputs(tiny_flo
     assert not np.array_equal(a["head.weight"], plain["head.weight"])
     with pytest.raises(ValueError, match="hflip"):
         TrainConfig(dataset="d", augment=["vflip"])
+
+
+def test_a_dataset_built_with_its_own_bins_trains_and_scores_on_them(tmp_path):
+    """Training read the default bins whatever the dataset was built with (issue #45): a
+    dataset of 4 classes trained and evaluated as 8, without a word."""
+    import yaml
+
+    from tests.tiny_dataset import make_dataset
+    from windcam.evaluate import evaluate
+
+    root = make_dataset(tmp_path / "ds", days=4, per_day=6)
+    cfg = yaml.safe_load((root / "cfg.yaml").read_text())
+    (root / "cfg.yaml").write_text(yaml.safe_dump({**cfg, "bins_kmh": [10.0, 20.0, 30.0]}))
+    train(TrainConfig(dataset=str(root), max_epochs=1, **FAST), tmp_path / "r")
+    ckpt = load_checkpoint(tmp_path / "r" / "best.safetensors")
+    assert ckpt.header["bins_kmh"] == [10.0, 20.0, 30.0]
+    linear = [v.shape for k, v in ckpt.model_state.items() if k.endswith("weight") and v.ndim == 2]
+    assert linear[-1][0] == 4  # the last layer gives 4 classes
+    result = evaluate(tmp_path / "r" / "best.safetensors", root, tmp_path / "ev", n_boot=50)
+    assert sorted(r["class_id"] for r in result["metrics"]["per_class"]) == [0, 1, 2, 3]

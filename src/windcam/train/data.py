@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +19,9 @@ from windcam.clips import ClipSpec, class_ids
 from windcam.dataset.flow import flow_path, read_flow_info
 from windcam.errors import DatasetError
 from windcam.models.inputs import Norm, input_tensor
+
+if TYPE_CHECKING:
+    from windcam.dataset import DatasetConfig
 
 __all__ = ["ClipDataset", "Norm", "dataset_clip_spec", "input_tensor", "read_norm"]
 
@@ -40,8 +43,9 @@ def read_norm(root: str | Path, *, flow: bool) -> Norm:
                 info["params"])
 
 
-def dataset_clip_spec(root: str | Path) -> ClipSpec:
-    """The :class:`ClipSpec` a dataset was built with (from its ``cfg.yaml``)."""
+def dataset_config(root: str | Path) -> DatasetConfig:
+    """The :class:`~windcam.dataset.DatasetConfig` a dataset was built with (its ``cfg.yaml``):
+    its clips' sampling and its wind classes' edges."""
     import yaml
 
     from windcam.dataset import DatasetConfig
@@ -49,7 +53,12 @@ def dataset_clip_spec(root: str | Path) -> ClipSpec:
     path = Path(root) / "cfg.yaml"
     if not path.is_file():
         raise DatasetError(f"{root} has no cfg.yaml: not a built dataset")
-    return DatasetConfig.model_validate(yaml.safe_load(path.read_text())).clip
+    return DatasetConfig.model_validate(yaml.safe_load(path.read_text()))
+
+
+def dataset_clip_spec(root: str | Path) -> ClipSpec:
+    """The :class:`ClipSpec` a dataset was built with (from its ``cfg.yaml``)."""
+    return dataset_config(root).clip
 
 
 class ClipDataset:

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from windcam.clips import BINS_KMH, ClipSpec
+from windcam.clips import ClipSpec
 from windcam.errors import CheckpointError, ConfigError
 from windcam.models import build_model, model_entry, parameter_count
 from windcam.models.checkpoint import Checkpoint, load_checkpoint, package_versions, save_checkpoint
@@ -30,7 +30,7 @@ from windcam.models.inputs import Norm, bin_centres_kmh
 from windcam.progress import Progress, ProgressUpdate
 from windcam.train.augment import augment_batch
 from windcam.train.config import TrainConfig
-from windcam.train.data import ClipDataset, dataset_clip_spec, read_norm
+from windcam.train.data import ClipDataset, dataset_config, read_norm
 from windcam.train.losses import balanced_class_weights, classification_loss
 
 logger = logging.getLogger(__name__)
@@ -120,9 +120,10 @@ class _Run:
             os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")  # cuBLAS's condition for determinism
         torch.use_deterministic_algorithms(cfg.deterministic, warn_only=True)
         self.norm: Norm = read_norm(root, flow=entry.uses_flow)
-        self.bins = BINS_KMH
-        self.clip = dataset_clip_spec(root).model_dump(mode="json")
-        parent = _parent(cfg, base_dir, self.task, self.norm, dataset_clip_spec(root)) if cfg.init else None
+        built = dataset_config(root)
+        self.bins = tuple(built.bins_kmh)  # the dataset's own classes, stored in every checkpoint
+        self.clip = built.clip.model_dump(mode="json")
+        parent = _parent(cfg, base_dir, self.task, self.norm, built.clip) if cfg.init else None
         if parent is not None:
             self.norm = Norm.from_dict(parent.header["norm"])  # the weights expect the parent's input scaling
         self.train_ds = ClipDataset(root, "train", self.norm, task=self.task, bins_kmh=self.bins,
