@@ -214,8 +214,8 @@ def _gap_rows(out: queue.Queue, since: pd.Timestamp, until: pd.Timestamp, clip_s
     """The rows of a lost stream's gap: from the end of the last segment read to the new
     run's first frame, tiled by segments, the last one cut short, so that no instant is
     left out; and a line saying the stream is back."""
-    gap = (until - since).total_seconds()
-    n = max(0, math.ceil(gap / clip_s - 1e-9))
+    gap = max(0.0, (until - since).total_seconds())  # a new run on another clock may start "earlier"
+    n = math.ceil(gap / clip_s - 1e-9)
     for k in range(n):
         t0 = since + pd.Timedelta(seconds=k * clip_s)
         out.put(_Item(t0, reason=LOST, t1=min(t0 + pd.Timedelta(seconds=clip_s), until)))

@@ -120,7 +120,8 @@ class Opened:
 def probe_source(spec: SourceSpec, *, open_timeout_s: float, read_timeout_s: float) -> Opened:
     """Open a watch's source once, before anything is written: a stream or device that
     cannot be opened, an empty or unreadable file, or one without a video stream is a
-    :class:`~windcam.errors.VideoError` at once. A folder has nothing to open yet.
+    :class:`~windcam.errors.VideoError` at once. A folder gives the frame size of the first
+    video already in it, if any (nothing is kept open).
 
     Parameters
     ----------
@@ -139,7 +140,17 @@ def probe_source(spec: SourceSpec, *, open_timeout_s: float, read_timeout_s: flo
     """
     from windcam.video.reader import no_video_stream
 
-    if spec.kind == "folder":
+    if spec.kind == "folder":  # the frame size of a video already there, if any: crowns are checked against it
+        present = sorted(p for p in Path(spec.target).iterdir() if p.suffix.lower() in VIDEO_SUFFIXES
+                         and not p.name.startswith("."))
+        for path in present[:1]:
+            try:
+                with av.open(str(path)) as c:
+                    if c.streams.video:
+                        ctx = c.streams.video[0].codec_context
+                        return Opened((int(ctx.width), int(ctx.height)) if ctx.width and ctx.height else None)
+            except (av.error.FFmpegError, OSError, ValueError):
+                pass  # a file that cannot be read is skipped with a warning when its turn comes
         return Opened(None)
     if spec.kind == "file" and Path(spec.target).stat().st_size == 0:
         raise VideoError(f"{spec.target}: the file is empty; start the watch once the recorder has written to it")
