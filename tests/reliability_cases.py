@@ -577,8 +577,8 @@ ELSEWHERE = [
      "stream is back after 6.4 s lost (3 segment row(s) 'stream lost')", 0,
      "tests/watch/test_watch.py::test_a_lost_stream_is_reconnected_and_the_gap_logged"),
     ("watch", "a camera file that freezes halfway",
-     "rows `frozen view (the frames do not change: …)`; `4 segments: 2 with an estimate, 2 without (frozen view …: 2), "
-     "0 skipped (behind), 0 lost, 0 not read (--every)`", 0,
+     "rows `frozen view (the frames do not change: …)`; `4 segments, 2 with an estimate, 0 skipped (behind), 0 lost, "
+     "0 not read (--every), 2 without an estimate (frozen view …: 2)`", 0,
      "tests/watch/test_outcomes.py::test_a_feed_that_freezes_halfway_is_counted_frozen"),
     ("watch", "segments without a reading on the live page",
      "a gap in the line (not a line across it), the axis in km/h, every outcome counted (they add up to the "

@@ -9,7 +9,6 @@ import typer
 
 from windcam.cli._common import LstOffsetOption, StationOption, console, progress_display
 from windcam.errors import ConfigError
-from windcam.text import plural
 
 
 def estimate(
@@ -84,7 +83,8 @@ def estimate(
         s = result.segments
         ok = s["n_trees"] > 0
         reasons = s.loc[~ok, "reason"].replace("", "not read, no reason recorded").value_counts()
-        console.print(f"{result.video.name}: {plural(len(s), 'segment')}, {int(ok.sum())} with an estimate"
+        # "N segments, M with an estimate": a fixed form that scripts read (not pluralised)
+        console.print(f"{result.video.name}: {len(s)} segments, {int(ok.sum())} with an estimate"
                       + (f", wind {s.loc[ok, 'wind_kmh'].mean():.1f} km/h mean" if ok.any() else "")
                       + "".join(f" ({reason}: {n})" for reason, n in reasons.items())
                       + _station_line(result.metrics) + f"; {result.out / 'segments.csv'}")
@@ -109,4 +109,4 @@ def _station_line(metrics: dict | None) -> str:
     mae = metrics["regression"]["mae_kmh"]
     lo, hi = mae["ci95_low"], mae["ci95_high"]
     interval = f" (95 % {lo:.1f}-{hi:.1f})" if lo is not None and hi is not None and lo != hi else ""
-    return f"; vs station MAE {mae['value']:.1f} km/h{interval} over {plural(metrics['segments'], 'segment')}"
+    return f"; vs station MAE {mae['value']:.1f} km/h{interval} over {metrics['segments']} segments"

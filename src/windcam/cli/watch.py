@@ -10,7 +10,6 @@ from typing import Annotated, Optional
 import typer
 
 from windcam.cli._common import err_console
-from windcam.text import plural
 
 
 def watch(
@@ -83,6 +82,6 @@ def watch(
         for server in servers:
             server.close()
     reasons = "".join(f" ({why}: {n})" for why, n in result.reasons.items())
-    err_console.print(f"{plural(result.rows, 'segment')}: {result.estimated} with an estimate, "
-                      f"{result.no_estimate} without{reasons}, {result.behind} skipped (behind), {result.lost} lost, "
-                      f"{result.not_read} not read (--every); {out / 'segments.csv'}", highlight=False)
+    err_console.print(f"{result.rows} segments, {result.estimated} with an estimate, {result.behind} skipped "
+                      f"(behind), {result.lost} lost, {result.not_read} not read (--every), {result.no_estimate} "
+                      f"without an estimate{reasons}; {out / 'segments.csv'}", highlight=False)
