@@ -61,6 +61,7 @@ def estimate(
     """Detect crowns, track them, estimate each tree's wind and fuse them (Algorithm 4.1)."""
     from windcam.config import load_config, validate_config
     from windcam.estimate.config import EstimateConfig
+    from windcam.estimate.run import NO_REASON
     from windcam.estimate.video import estimate_videos
 
     cfg = load_config(config, EstimateConfig) if config else EstimateConfig()
@@ -82,7 +83,7 @@ def estimate(
     for result in results:
         s = result.segments
         ok = s["n_trees"] > 0
-        reasons = s.loc[~ok, "reason"].replace("", "not read, no reason recorded").value_counts()
+        reasons = s.loc[~ok, "reason"].replace("", NO_REASON).value_counts()
         # "N segments, M with an estimate": a fixed form that scripts read (not pluralised)
         console.print(f"{result.video.name}: {len(s)} segments, {int(ok.sum())} with an estimate"
                       + (f", wind {s.loc[ok, 'wind_kmh'].mean():.1f} km/h mean" if ok.any() else "")

@@ -419,6 +419,8 @@ def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: 
 TRY = "try --crowns x1,y1,x2,y2 or the other --detector (default / vegetation)"
 NO_CROWN = f"no tree detected; {TRY}"
 EMPTY = Fused(np.nan, np.nan, np.nan, 0)  # no estimate
+#: How a summary counts a segment without an estimate whose row gives no reason.
+NO_REASON = "not read, no reason recorded"
 
 
 def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: ClipSpec, norm: Norm,

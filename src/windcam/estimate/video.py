@@ -201,8 +201,7 @@ def _estimate_into(out: Path, video: Path, *, main: MotionModel, moving: MotionM
     write_text_atomic(out / "trees.csv", trees.to_csv(index=False, lineterminator="\n"))
     crown_doc = _crown_doc(video, found, spec.clip_s, (info.width, info.height))
     write_json_atomic(out / "crowns.json", crown_doc)
-    meta = _meta(video, main, moving, detector, cfg, spec, trees, crown_doc, segments)
-    meta["start_utc"] = iso_utc(start) if start is not None else None
+    meta = _meta(video, main, moving, detector, cfg, spec, trees, crown_doc, segments, start)
     by_segment: dict[int, list[dict]] = {}
     for t in tree_rows:
         by_segment.setdefault(t["segment"], []).append(t)
@@ -291,7 +290,7 @@ def _crown_doc(video: Path, crowns: Crowns, clip_s: float, frame_wh: tuple[int, 
 
 
 def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: str | Path, cfg: EstimateConfig,
-          spec, trees: pd.DataFrame, crown_doc: dict, segments: pd.DataFrame) -> dict:
+          spec, trees: pd.DataFrame, crown_doc: dict, segments: pd.DataFrame, start: pd.Timestamp | None) -> dict:
     from windcam.models.shipped import is_shipped, lower_bound_kmh
 
     moving_path = moving.path if moving is not None else None
@@ -310,7 +309,8 @@ def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: 
             "crown_min_share": cfg.crowns.min_share, "crown_window_s": cfg.crowns.window_s,
             "moving_share": moving_share(trees),
             "clipped_trees": int((trees["clipped"] & trees["used"]).sum()) if len(trees) else 0,
-            "shipped_model": is_shipped(main.path), "lower_bound_kmh": lower_bound_kmh(main.path)}
+            "shipped_model": is_shipped(main.path), "lower_bound_kmh": lower_bound_kmh(main.path),
+            "start_utc": iso_utc(start) if start is not None else None}
     bound = meta["lower_bound_kmh"]
     wind = segments["wind_kmh"].to_numpy(float) if len(segments) else np.zeros(0)
     meta["segments_above_lower_bound"] = int(np.sum(wind > bound)) if bound is not None else 0

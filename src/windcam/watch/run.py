@@ -24,7 +24,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from windcam.estimate.run import SegmentEstimate, StageTimer
+from windcam.estimate.run import NO_REASON, SegmentEstimate, StageTimer
 from windcam.estimate.segments import Segment
 from windcam.timeutil import iso_utc
 from windcam.watch.config import WatchConfig
@@ -82,7 +82,7 @@ class WatchResult:
             self.not_read += 1
         else:
             self.no_estimate += 1
-            why = row["reason"] or "not read, no reason recorded"
+            why = row["reason"] or NO_REASON
             self.reasons[why] = self.reasons.get(why, 0) + 1
 
 

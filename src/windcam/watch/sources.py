@@ -117,6 +117,12 @@ class Opened:
             self.container = None
 
 
+def _frame_size(c: av.container.InputContainer) -> tuple[int, int] | None:
+    """A container's first video stream's width and height, px (None where not known before decoding)."""
+    ctx = c.streams.video[0].codec_context
+    return (int(ctx.width), int(ctx.height)) if ctx.width and ctx.height else None
+
+
 def probe_source(spec: SourceSpec, *, open_timeout_s: float, read_timeout_s: float) -> Opened:
     """Open a watch's source once, before anything is written: a stream or device that
     cannot be opened, an empty or unreadable file, or one without a video stream is a
@@ -147,8 +153,7 @@ def probe_source(spec: SourceSpec, *, open_timeout_s: float, read_timeout_s: flo
             try:
                 with av.open(str(path)) as c:
                     if c.streams.video:
-                        ctx = c.streams.video[0].codec_context
-                        return Opened((int(ctx.width), int(ctx.height)) if ctx.width and ctx.height else None)
+                        return Opened(_frame_size(c))
             except (av.error.FFmpegError, OSError, ValueError):
                 pass  # a file that cannot be read is skipped with a warning when its turn comes
         return Opened(None)
@@ -165,8 +170,7 @@ def probe_source(spec: SourceSpec, *, open_timeout_s: float, read_timeout_s: flo
         error = no_video_stream(c, spec.target)
         c.close()
         raise error
-    ctx = c.streams.video[0].codec_context
-    opened = Opened((int(ctx.width), int(ctx.height)) if ctx.width and ctx.height else None, c)
+    opened = Opened(_frame_size(c), c)
     if not spec.live:
         opened.close()  # a file is followed through its own reader
     return opened
