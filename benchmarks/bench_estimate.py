@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> None:
                 est = EstimateConfig.model_validate({"threads": 2, "crowns": {"mode": mode}})
                 t0 = time.perf_counter()
                 result = estimate_video(video, Path(tmp) / f"out_{mode}_{speed}", model=path, detector=args.detector,
-                                        backend=backend, cfg=est, annotate=not args.no_video)
+                                        backend="auto", cfg=est, annotate=not args.no_video)
                 wall = time.perf_counter() - t0
                 base = wall if mode == "sort" else base
                 s = result.seconds

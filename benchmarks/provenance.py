@@ -58,6 +58,17 @@ RECIPES: dict[str, dict] = {
                    "benchmarks/motion/train_moving.yaml"],
         "data": "dataset",
     },
+    "gbm": {  # the default reader: gradient-boosted trees on crown motion statistics
+        "files": ["motion/motion-gbm.safetensors"],
+        "command": "bash benchmarks/rebuild.sh gbm OUT/",
+        "recipe": ["benchmarks/motion/run_gbm.sh", "benchmarks/motion/gbm_reader.py",
+                   *(f"benchmarks/motion/sim_gbm_{n}.yaml" for n in ("ordinary_a", "ordinary_b", "storm", "cheap",
+                                                                     "cheap_storm", "palms", "ordinary_c", "cheap_b",
+                                                                     "calibration")),
+                   "benchmarks/estimate/reader.py", "src/windcam/features/crown_motion.py",
+                   "src/windcam/models/gbm.py"],
+        "data": "features",
+    },
 }
 
 

@@ -5,12 +5,13 @@
 #   bash benchmarks/rebuild.sh motion OUT_DIR     (~1 h)    motion-cnn-grey.{safetensors,onnx} (and the base motion-cnn)
 #   bash benchmarks/rebuild.sh capture OUT_DIR    (~2 h)    motion-cnn.{safetensors,onnx}: the base, fine-tuned
 #   bash benchmarks/rebuild.sh moving OUT_DIR     (~1.7 h)  motion-cnn-moving.{safetensors,onnx}
+#   bash benchmarks/rebuild.sh gbm OUT_DIR        (~1 h)    motion-gbm.safetensors (the default reader)
 # Steps already done in OUT_DIR are skipped.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 assets="$here/../src/windcam/assets"
-name="${1:?usage: rebuild.sh detector|motion|capture|moving OUT_DIR}"
-out="$(mkdir -p "${2:?usage: rebuild.sh detector|motion|capture|moving OUT_DIR}" && cd "$2" && pwd)"
+name="${1:?usage: rebuild.sh detector|motion|capture|moving|gbm OUT_DIR}"
+out="$(mkdir -p "${2:?usage: rebuild.sh detector|motion|capture|moving|gbm OUT_DIR}" && cd "$2" && pwd)"
 py="${PYTHON:-python}"
 case "$name" in
   detector)
@@ -29,6 +30,9 @@ case "$name" in
     bash "$here/motion/run_moving.sh" "$out"
     cp "$out/run/best.safetensors" "$assets/motion/motion-cnn-moving.safetensors"
     cp "$out/run/best.onnx" "$assets/motion/motion-cnn-moving.onnx" ;;
-  *) echo "rebuild.sh: the model is detector, motion, capture or moving, not '$name'" >&2; exit 2 ;;
+  gbm)
+    bash "$here/motion/run_gbm.sh" "$out"
+    cp "$out/motion-gbm.safetensors" "$assets/motion/motion-gbm.safetensors" ;;
+  *) echo "rebuild.sh: the model is detector, motion, capture, moving or gbm, not '$name'" >&2; exit 2 ;;
 esac
 "$py" "$here/provenance.py" "$name" "$out"

@@ -288,9 +288,14 @@ def _gbm_reader(s: Smoke) -> None:
     s.run("features", sim, "--out", s.tmp / "f.csv", "--stills", 0.5, "--scales", "1,0.8")
     rows = pd.read_csv(s.tmp / "f.csv")
     assert rows["still"].any() and (rows.loc[rows["still"], "tree_kmh"] == 0).all() and rows["mag_p50"].notna().all()
-    s.run("fit", s.tmp / "f.csv", "--test", s.tmp / "f.csv", "--out", s.tmp / "fit")
+    s.run("crowns", sim, "--out", s.tmp / "e.csv")  # the crowns as the estimate finds and cuts them
+    found = pd.read_csv(s.tmp / "e.csv")
+    assert len(found) and (found["route"] == "estimate").all() and found["log_aspect"].notna().all()
+    s.run("fit", s.tmp / "f.csv", s.tmp / "e.csv", "--test", s.tmp / "f.csv", "--out", s.tmp / "fit",
+          "--save", s.tmp / "r.safetensors", "--storm-weight", 0.5)
     report = json.loads((s.tmp / "fit" / "gbm_reader.json").read_text())
     assert report["clips"]["gbm"]["n"] == report["clips"]["cnn"]["n"] > 0
+    assert (s.tmp / "r.safetensors").is_file() and "spearman" in report["expected_error"]
 
 
 @case("motion/conditions.py")
@@ -298,7 +303,7 @@ def _conditions(s: Smoke) -> None:
     out = s.run(s.tmp / "cond", "--only", "clean", "--days", 1, "--train-dataset", s.fixture("tiny_flow_dataset"))
     res = json.loads((s.tmp / "cond" / "conditions.json").read_text())
     assert list(res) == ["clean"] and res["clean"]["_n"]["clips"] > 0
-    for name in ("default", "default-grey", "flow baseline"):
+    for name in ("default-cnn", "default-grey", "flow baseline"):
         assert res["clean"][name]["mae_kmh"] >= 0, name
     assert [r[0].split(":")[0] for r in table_rows(out)] == ["clean"], out
 
@@ -346,14 +351,15 @@ def _real_footage(s: Smoke) -> None:
     """On the vendored real clip alone (given on the command line, so ../shared/real/ is
     not read), with the flow baseline fitted on the tiny flow dataset beside the model."""
     clip = fixture_path(TREE_VIDEO)
-    out = s.run(clip, "--flow-baseline", s.fixture("tiny_flow_dataset"))
+    out = s.run(clip, "--stills", "--flow-baseline", s.fixture("tiny_flow_dataset"))
     rows = table_rows(out)
     assert [r[:2] for r in rows] == [
         ["tree_window.mp4", "default"],
+        ["still of tree_window.mp4", "default"],
         ["tree_window.mp4", "default"],
         ["tree_window.mp4", "flow baseline"],
     ], out
-    assert re.fullmatch(r"\d+ of \d+", rows[0][2]) and rows[0][5] != "–", out  # its crown found
+    assert re.fullmatch(r"\d+ of \d+", rows[0][2]) and rows[0][6] != "–", out  # its crown found
 
 
 @case("site/summarise.py")

@@ -7,7 +7,10 @@ per-session median reading of sessions whose true wind is < 10 km/h).
     python benchmarks/motion/conditions.py OUT --train-dataset DS [--model NAME=CHECKPOINT ...]
     python benchmarks/motion/conditions.py OUT --render-only      (the footage alone, ~25 min on 2 cores)
 
-``DS`` is the training dataset the flow baseline is fitted on (its train split, as in
+It reads the models that take the dataset's clip tensors (the CNNs; by default the shipped
+``default-cnn`` and ``default-grey``); the default gradient-boosted reader is read per capture
+condition by ``benchmarks/estimate/reader.py``. ``DS`` is the training dataset the flow
+baseline is fitted on (its train split, as in
 ``windcam bench``). Each condition is rendered once into ``OUT/<condition>/`` (seed 933,
 24 sessions on days of 2025: none seen in training; two at a time) and reused. It also
 renders the same broadleaf from the same spot at three sizes on the same days (40, 150
@@ -197,7 +200,7 @@ def main() -> None:
 
     windcam = str(Path(sys.executable).with_name("windcam"))
     models = dict(m.split("=", 1) for m in a.model) or {
-        n: str(resolve_motion_model(n, backend="onnx")[1]) for n in ("default", "default-grey")
+        n: str(resolve_motion_model(n, backend="onnx")[1]) for n in ("default-cnn", "default-grey")
     }
     conds = {k: v for k, v in CONDITIONS.items() if not a.only or k in a.only}
     todo = {name: over for name, (_, over) in conds.items()} | ({} if a.only else DISTANCES)

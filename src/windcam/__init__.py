@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
+from importlib.metadata import PackageNotFoundError, version
+
+try:  # one owner of the version: pyproject.toml, as installed
+    __version__ = version("windcam")
+except PackageNotFoundError:  # a source tree that was never installed
+    __version__ = "0+unknown"
 
 from windcam.errors import ConfigError, StationDataError, VideoError, WindcamError
 

@@ -16,7 +16,7 @@ from windcam.models.shipped import resolve_motion_model
 
 
 def _shipped_clip() -> dict:
-    return load_checkpoint(resolve_motion_model("default", "torch")[1]).header["clip"]
+    return load_checkpoint(resolve_motion_model("default-cnn", "torch")[1]).header["clip"]
 
 
 def _config(video, **extra) -> DatasetConfig:
@@ -60,7 +60,7 @@ def test_the_dataset_and_the_estimate_give_bit_identical_model_inputs(per_tree, 
     from windcam.train.data import Norm, input_tensor
 
     _, out = per_tree
-    norm = Norm.from_dict(load_checkpoint(resolve_motion_model("default", "torch")[1]).header["norm"])
+    norm = Norm.from_dict(load_checkpoint(resolve_motion_model("default-cnn", "torch")[1]).header["norm"])
     seen: list[np.ndarray] = []
 
     def capture(x: np.ndarray) -> np.ndarray:

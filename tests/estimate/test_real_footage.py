@@ -40,22 +40,29 @@ def test_shipped_models_read_the_calm_real_tree_as_calm(tmp_path, detector):
 
 def test_readings_above_the_shipped_models_range_are_called_a_lower_bound(tmp_path, monkeypatch, caplog,
                                                                           tiny_motion_model):
-    """The shipped model reads storms at ~45 km/h: above SHIPPED_LOWER_BOUND_KMH a segment is
-    said to be a lower bound (log, segments.json, report); a model of your own is not."""
+    """The default reader reads a lower bound above the strongest wind it was trained on
+    (its header's label_max_kmh), the shipped CNN above SHIPPED_LOWER_BOUND_KMH (it reads
+    storms at ~45 km/h): a segment above it is said to be a lower bound (log, segments.json,
+    report); a model of your own makes no claim."""
     import windcam.models.shipped as shipped
+    from windcam.models.checkpoint import read_header
 
     video = fixture_path(TREE_VIDEO)
-    calm = estimate_video(video, tmp_path / "calm", start_utc="2024-06-01T12:00:00Z", annotate=False)
+    estimate_video(video, tmp_path / "calm", start_utc="2024-06-01T12:00:00Z", annotate=False)
     doc = json.loads((tmp_path / "calm" / "segments.json").read_text())
-    assert doc["lower_bound_kmh"] == shipped.SHIPPED_LOWER_BOUND_KMH and doc["segments_above_lower_bound"] == 0
+    trained_to = read_header(shipped.resolve_motion_model("default")[1])["label_max_kmh"]
+    assert doc["lower_bound_kmh"] == doc["trained_to_kmh"] == trained_to >= 100
+    assert doc["segments_above_lower_bound"] == 0
     assert "Strong wind" not in (tmp_path / "calm" / "report.html").read_text()
-    monkeypatch.setattr(shipped, "SHIPPED_LOWER_BOUND_KMH", -1.0)  # the calm tree's 0 km/h is then "above" it
+    monkeypatch.setattr(shipped, "SHIPPED_LOWER_BOUND_KMH", -1.0)  # the calm tree's reading is then "above" it
     with caplog.at_level("WARNING"):
-        estimate_video(video, tmp_path / "strong", start_utc="2024-06-01T12:00:00Z", annotate=False)
+        cnn = estimate_video(video, tmp_path / "strong", model="default-cnn", start_utc="2024-06-01T12:00:00Z",
+                             annotate=False)
     doc = json.loads((tmp_path / "strong" / "segments.json").read_text())
-    assert doc["segments_above_lower_bound"] == int(calm.segments["wind_kmh"].notna().sum()) == 1
+    assert doc["segments_above_lower_bound"] == int(cnn.segments["wind_kmh"].notna().sum()) == 1
     assert "read these as 'at least'" in caplog.text
-    assert "Strong wind:</b> 1 segment(s) read above -1 km/h" in (tmp_path / "strong" / "report.html").read_text()
+    report = (tmp_path / "strong" / "report.html").read_text()
+    assert "Strong wind:</b> 1 segment(s) read above -1 km/h" in report and "about 45 km/h" in report
     estimate_video(video, tmp_path / "own", model=tiny_motion_model, backend="torch",
                    start_utc="2024-06-01T12:00:00Z", annotate=False)
     doc = json.loads((tmp_path / "own" / "segments.json").read_text())

@@ -149,10 +149,10 @@ def test_moving_camera_trees_are_read_by_the_moving_model(tiny_motion_model, pha
 
     moving = EstimateConfig(c_min=0.0, camera="moving")
     fixed = EstimateConfig(c_min=0.0, camera="fixed")
-    both = winds("both", model=tiny_motion_model, moving_model="default", cfg=moving)
-    np.testing.assert_allclose(both, winds("alone", model="default", moving_model=None, cfg=moving), atol=2e-3)
+    both = winds("both", model=tiny_motion_model, moving_model="default-cnn", cfg=moving)
+    np.testing.assert_allclose(both, winds("alone", model="default-cnn", moving_model=None, cfg=moving), atol=2e-3)
     assert not np.allclose(both, winds("main", model=tiny_motion_model, moving_model=None, cfg=moving), atol=0.1)
-    np.testing.assert_allclose(winds("fixed", model=tiny_motion_model, moving_model="default", cfg=fixed),
+    np.testing.assert_allclose(winds("fixed", model=tiny_motion_model, moving_model="default-cnn", cfg=fixed),
                                winds("fixed_alone", model=tiny_motion_model, moving_model=None, cfg=fixed), atol=2e-3)
     meta = json.loads((tmp_path / "both" / "segments.json").read_text())
     assert meta["moving_model"].endswith("motion-cnn.safetensors")

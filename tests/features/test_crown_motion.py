@@ -29,7 +29,7 @@ def _still(base: np.ndarray, seed: int, sigma: float = 2.0) -> np.ndarray:
 
 
 def _f(crops: np.ndarray) -> dict[str, float]:
-    return dict(zip(FEATURE_NAMES, crown_motion_features(crops, crown_px=100, fps=FPS), strict=True))
+    return dict(zip(FEATURE_NAMES, crown_motion_features(crops, crown_wh_px=(100, 120), fps=FPS), strict=True))
 
 
 def test_more_sway_reads_more_motion_and_a_noisy_still_reads_almost_none():
@@ -56,10 +56,16 @@ def test_a_mirror_or_another_brightness_reads_the_same(change):
 def test_a_frame_repeated_by_a_slow_camera_is_one_frame():
     clip = _sway(_texture(5), 4)
     doubled = np.repeat(clip[::2], 2, axis=0)  # a camera at half the sampling rate
-    assert np.isfinite(crown_motion_features(doubled, crown_px=100, fps=FPS)).all()
+    assert np.isfinite(crown_motion_features(doubled, crown_wh_px=(100, 120), fps=FPS)).all()
     assert _f(doubled)["coherence"] > 0.3
 
 
 def test_bad_crops_are_refused():
     with pytest.raises(ValueError, match="crops must be"):
-        crown_motion_features(np.zeros((1, 32, 32), np.uint8), crown_px=10, fps=FPS)
+        crown_motion_features(np.zeros((1, 32, 32), np.uint8), crown_wh_px=(10, 10), fps=FPS)
+
+
+def test_the_box_gives_the_crown_size_and_a_tall_crown_its_aspect():
+    f = _f(_sway(_texture(7), 3))
+    assert f["log_crown_px"] == pytest.approx(np.log(100))  # the smaller side
+    assert f["log_aspect"] == pytest.approx(np.log(1.2))  # height over width: taller than wide is > 0

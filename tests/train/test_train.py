@@ -186,11 +186,11 @@ def test_fine_tuning_the_shipped_default_names_its_parent_and_can_keep_its_stem(
     site's clips; the stem frozen; the checkpoint names the parent."""
     from windcam.models.shipped import resolve_motion_model
 
-    cfg = TrainConfig(dataset=str(tiny_flow_dataset), model="motion-cnn", init="default", freeze_stem=True,
+    cfg = TrainConfig(dataset=str(tiny_flow_dataset), model="motion-cnn", init="default-cnn", freeze_stem=True,
                       max_epochs=1, batch_size=8, threads=1)
     assert cfg.resolved_lr == 3e-5 and cfg.model_copy(update={"max_epochs": None}).resolved_epochs == 15
     train(cfg, tmp_path / "ft")
-    parent_path = resolve_motion_model("default", "torch")[1]
+    parent_path = resolve_motion_model("default-cnn", "torch")[1]
     parent, child = _weights(parent_path), _weights(tmp_path / "ft" / "last.safetensors")
     torch.manual_seed(cfg.seed)
     random_start = create_model("motion-cnn", in_channels=21).state_dict()
@@ -209,16 +209,24 @@ def test_a_fine_tune_that_only_gets_worse_hands_back_its_parent(tiny_flow_datase
     unless an epoch beats it (here a learning rate that wrecks the weights)."""
     from windcam.models.shipped import resolve_motion_model
 
-    cfg = TrainConfig(dataset=str(tiny_flow_dataset), model="motion-cnn", init="default", lr=0.5, max_epochs=2,
+    cfg = TrainConfig(dataset=str(tiny_flow_dataset), model="motion-cnn", init="default-cnn", lr=0.5, max_epochs=2,
                       batch_size=8, threads=1)
     result = train(cfg, tmp_path / "ft")
-    parent = _weights(resolve_motion_model("default", "torch")[1])
+    parent = _weights(resolve_motion_model("default-cnn", "torch")[1])
     best = _weights(tmp_path / "ft" / "best.safetensors")
     assert result.best_epoch == 0 and result.init_val is not None
     assert all(np.array_equal(best[k], parent[k]) for k in parent)
     assert result.best_row == result.init_val and all(h["val_mae_kmh"] > result.init_val["val_mae_kmh"]
                                                        for h in result.history)
     assert not np.array_equal(_weights(tmp_path / "ft" / "last.safetensors")["head.weight"], parent["head.weight"])
+
+
+def test_the_default_reader_is_not_fine_tuned_by_train_and_says_what_to_start_from(tiny_flow_dataset, tmp_path):
+    from windcam.errors import CheckpointError
+
+    cfg = TrainConfig(dataset=str(tiny_flow_dataset), model="motion-cnn", init="default", max_epochs=1, threads=1)
+    with pytest.raises(CheckpointError, match=r"gradient-boosted reader.*default-cnn"):
+        train(cfg, tmp_path / "ft")
 
 
 def test_augmented_training_is_deterministic_and_trains_on_other_inputs(tiny_flow_dataset, tmp_path):

@@ -23,9 +23,13 @@ import pandas as pd
 import pytest
 from tests.watch.conftest import BOXES, free_port, http_ts, rtsp, watching
 
-from windcam.models.shipped import SHIPPED_LOWER_BOUND_KMH
+from windcam.models.checkpoint import read_header
+from windcam.models.shipped import resolve_motion_model
 from windcam.watch import WatchConfig
 from windcam.watch.run import BEHIND, LOST
+
+#: The strongest wind the shipped default reader was trained on: above it a reading is a lower bound.
+DEFAULT_TRAINED_TO_KMH = read_header(resolve_motion_model("default")[1])["label_max_kmh"]
 
 FAST = WatchConfig(reconnect_min_s=0.2, reconnect_max_s=0.5, follow_idle_s=1.5, folder_poll_s=0.2,
                    folder_settle_s=0.3, open_timeout_s=5, read_timeout_s=3)
@@ -262,7 +266,7 @@ def test_the_live_page_in_chromium(phase2_video, tmp_path):
     drop.mkdir()
 
     def page(state):
-        assert state.meta["lower_bound_kmh"] == SHIPPED_LOWER_BOUND_KMH  # the shipped default reads these
+        assert state.meta["lower_bound_kmh"] == DEFAULT_TRAINED_TO_KMH  # the default reader was trained to it
         state.meta["lower_bound_kmh"] = -1.0  # as if every reading were above the model's range
         servers.append(LiveServer(("127.0.0.1", 0), state, tmp_path / "w" / "segments.csv"))
 

@@ -82,6 +82,8 @@ class Phase2Section(StageConfig):
     split: tuple[float, float, float] = Field((0.4, 0.3, 0.3), description="Days for the detector (earliest), "
                                               "validation and test (final), Table 4.5.")
     estimate: EstimateConfig = Field(default_factory=EstimateConfig, description="Pipeline settings.")
+    reader: str = Field("default", min_length=1, description="The shipped reader (or a model file) scored beside "
+                        "the models this run trains, on the same crowns (Table 5.4's shipped-reader rows).")
     c_min_sweep: list[float] = Field([0.3, 0.4, 0.5, 0.6, 0.7], min_length=1, description="c_min values swept.")
 
 

@@ -33,8 +33,8 @@ from windcam.video.reader import probe
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["KEYS", "MotionModel", "ablation", "camera_ratio", "central_table", "coverage", "open_motion_model",
-           "paired_ratio", "resampling_groups", "run_campaign", "score", "segment_table", "sweep"]
+__all__ = ["KEYS", "MotionModel", "ablation", "camera_ratio", "central_table", "coverage", "kept_trees",
+           "open_motion_model", "paired_ratio", "resampling_groups", "run_campaign", "score", "segment_table", "sweep"]
 
 #: Columns that identify one segment.
 KEYS = ["campaign", "video", "segment"]
@@ -58,7 +58,9 @@ def _tree_rows(base: dict, seg: Segment, per_model: dict[str, SegmentEstimate]) 
         rows.append({**base, "track_id": tree.track_id, "confidence": tree.confidence, "camera": tree.camera,
                      "occluded": tree.occluded, "occluder_share": tree.occluder_share, "small": tree.small,
                      "centre_dist": round(float(centre), 4), "x1": x1, "y1": y1, "x2": x2, "y2": y2,
-                     **{f"{key}_kmh": est.trees[k].wind_kmh for key, est in per_model.items()}, "reason": ""})
+                     **{f"{key}_kmh": est.trees[k].wind_kmh for key, est in per_model.items()},
+                     **{f"{key}_err_kmh": est.trees[k].expected_error_kmh for key, est in per_model.items()},
+                     "reason": ""})
     return rows
 
 
@@ -105,7 +107,7 @@ def run_campaign(sim: str | Path, name: str, models: dict[str, MotionModel], det
     return trees.assign(station_kmh=series.at(t))
 
 
-def _kept(trees: pd.DataFrame, c_min: float) -> pd.DataFrame:
+def kept_trees(trees: pd.DataFrame, c_min: float) -> pd.DataFrame:
     """The rows each segment's fusion reads (:func:`~windcam.estimate.fusion.fused_trees`)."""
     trees = trees[trees["track_id"] >= 0]
     conf = trees["confidence"].to_numpy()
@@ -120,12 +122,19 @@ def _kept(trees: pd.DataFrame, c_min: float) -> pd.DataFrame:
     return trees[keep]
 
 
-def segment_table(trees: pd.DataFrame, column: str, *, method: str, c_min: float) -> pd.DataFrame:
-    """Fused estimate per segment (NaN where no tree reaches c_min) with its labels."""
+def segment_table(trees: pd.DataFrame, column: str, *, method: str, c_min: float,
+                  interval_q: float | None = None) -> pd.DataFrame:
+    """Fused estimate per segment (NaN where no tree reaches c_min) with its labels; the
+    ``expected`` fusion (and ``auto`` where every reading has one) weighs each reading by its
+    expected error (column ``<key>_err_kmh`` beside ``<key>_kmh``), with ``interval_q`` its
+    calibrated interval."""
     out = []
+    errors = column[: -len("_kmh")] + "_err_kmh"
     for key, g in trees.groupby(KEYS, sort=False):
-        g = _kept(g, c_min)
-        f = fuse(g[column].to_numpy(), g["confidence"].to_numpy(), method=method) if len(g) else None  # type: ignore[arg-type]
+        g = kept_trees(g, c_min)
+        e = g[errors].to_numpy() if errors in g else None
+        f = (fuse(g[column].to_numpy(), g["confidence"].to_numpy(), method=method, error_kmh=e,
+                  interval_q=interval_q) if len(g) else None)
         out.append({**dict(zip(KEYS, key, strict=True)), "wind_kmh": f.wind_kmh if f else np.nan,
                     "lo_kmh": f.lo_kmh if f else np.nan, "hi_kmh": f.hi_kmh if f else np.nan,
                     "n_trees": f.n_trees if f else 0})
@@ -135,7 +144,7 @@ def segment_table(trees: pd.DataFrame, column: str, *, method: str, c_min: float
 
 def central_table(trees: pd.DataFrame, column: str, *, c_min: float) -> pd.DataFrame:
     """The single-tree baseline: per segment, the kept crown nearest the frame centre."""
-    g = _kept(trees, c_min)
+    g = kept_trees(trees, c_min)
     pick = g.loc[g.groupby(KEYS)["centre_dist"].idxmin()]
     return pick.assign(wind_kmh=pick[column])
 
@@ -157,7 +166,7 @@ def score(pred: np.ndarray, label: np.ndarray, days: np.ndarray, *, n_boot: int 
 def paired_ratio(trees: pd.DataFrame, seg: pd.DataFrame, column: str, label: str, *, c_min: float,
                  n_boot: int = 2000) -> dict:
     """Fused MAE ÷ per-tree MAE over the same segments, bootstrapped over days (paired)."""
-    kept = _kept(trees, c_min)
+    kept = kept_trees(trees, c_min)
     per = kept.assign(ae=(kept[column] - kept[label]).abs()).groupby(KEYS).agg(n=("ae", "size"), ae=("ae", "sum"))
     both = seg.merge(per.reset_index(), on=KEYS)
     both = both[np.isfinite(both["wind_kmh"]) & np.isfinite(both[label])]
@@ -209,7 +218,7 @@ Row = tuple[str, str, str, str]
 def _row_values(trees: pd.DataFrame, label: str, kind: str, column: str, method: str,
                 c_min: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if kind == "tree":
-        t = _kept(trees, c_min)
+        t = kept_trees(trees, c_min)
         return t[column].to_numpy(), t[label].to_numpy(), t["day"].to_numpy()
     t = central_table(trees, column, c_min=c_min) if kind == "central" else \
         segment_table(trees, column, method=method, c_min=c_min)

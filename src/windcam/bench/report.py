@@ -35,7 +35,10 @@ ROWS = [("per tree, flow baseline (isotonic)", "tree", "flowbase_kmh", ""),
         ("segment max, + flow", "segment", "flow_kmh", "max"),
         ("segment weighted, grey only", "segment", "grey_kmh", "weighted"),
         ("segment weighted, seed's min-max flow", "segment", "seed_kmh", "weighted"),
-        ("segment weighted, flow baseline (isotonic)", "segment", "flowbase_kmh", "weighted")]
+        ("segment weighted, flow baseline (isotonic)", "segment", "flowbase_kmh", "weighted"),
+        ("per tree, shipped reader", "tree", "shipped_kmh", ""),
+        ("segment weighted, shipped reader", "segment", "shipped_kmh", "weighted"),
+        ("segment expected, shipped reader", "segment", "shipped_kmh", "expected")]
 MAIN_ROW = "segment weighted, + flow"
 REGIMES = [("0–10", "mae_0_10_kmh", "n_0_10"), ("10–20", "mae_10_20_kmh", "n_10_20"),
            ("20–35", "mae_20_35_kmh", "n_20_35"), ("> 35", "mae_over_35_kmh", "n_35_inf")]
@@ -197,6 +200,18 @@ def choose_c_min(trees: pd.DataFrame, values: list[float], n_boot: int) -> tuple
     return best, rows
 
 
+def _gain(seg: pd.DataFrame, base: pd.DataFrame, *, n_boot: int) -> dict[str, Any] | None:
+    """The paired difference of two fusions' absolute errors against the station on the same
+    segments (``seg`` − ``base``, km/h, day-block bootstrap), and the ratio of their MAEs."""
+    both = seg.merge(base[KEYS + ["wind_kmh"]], on=KEYS, suffixes=("", "_base"))
+    both = both[np.isfinite(both["wind_kmh"]) & np.isfinite(both["wind_kmh_base"])]
+    if not len(both):
+        return None
+    a, b = (both["wind_kmh"] - both["station_kmh"]).abs(), (both["wind_kmh_base"] - both["station_kmh"]).abs()
+    diff = paired_difference(a, b, resampling_groups(both["day"].to_numpy()), n_boot=n_boot)
+    return {**diff, "mae_ratio": float(a.mean() / b.mean()) if b.mean() else None}
+
+
 def phase2_results(trees: pd.DataFrame, *, fusion: str, c_min_sweep: list[float], n_boot: int) -> dict[str, Any]:
     """Per camera: c_min chosen on the validation days; on the test days every ablation row,
     the paired fused ÷ per-tree ratio, the gain over the flow baseline and the interval coverage."""
@@ -206,12 +221,10 @@ def phase2_results(trees: pd.DataFrame, *, fusion: str, c_min_sweep: list[float]
         test = t[t["split"] == "test"]
         seg = segment_table(test, "flow_kmh", method=fusion, c_min=c_min)
         base = segment_table(test, "flowbase_kmh", method=fusion, c_min=c_min)
-        both = seg.merge(base[KEYS + ["wind_kmh"]], on=KEYS, suffixes=("", "_base"))
-        both = both[np.isfinite(both["wind_kmh"]) & np.isfinite(both["wind_kmh_base"])]
-        gain = paired_difference((both["wind_kmh"] - both["station_kmh"]).abs(),
-                                 (both["wind_kmh_base"] - both["station_kmh"]).abs(),
-                                 resampling_groups(both["day"].to_numpy()), n_boot=n_boot) if len(both) else None
-        res[str(camp)] = {
+        gain = _gain(seg, base, n_boot=n_boot)
+        shipped = (_gain(segment_table(test, "shipped_kmh", method=fusion, c_min=c_min), base, n_boot=n_boot)
+                   if "shipped_kmh" in test else None)
+        res[str(camp)] = {"shipped_over_flow_baseline": shipped,
             "c_min": c_min, "val_sweep": val_sweep,
             "test_sweep": sweep(test, "station_kmh", "flow_kmh", c_min_sweep, n_boot=n_boot),
             "ablation": ablation(test, "station_kmh", ROWS, c_min=c_min, n_boot=n_boot),
@@ -413,6 +426,10 @@ def findings(out: Path, p2: dict[str, Any], gains: dict[str, dict[str, float]]) 
                      f"{_verdict(r['gain_over_flow_baseline_kmh'])} the flow baseline (paired "
                      f"{iv(r['gain_over_flow_baseline_kmh'])} km/h); fused ÷ per tree {iv(r['fused_over_per_tree'])} "
                      f"(seed: 1.56 / 2.34 = 0.67).")
+        shipped = r.get("shipped_over_flow_baseline")
+        if shipped and shipped.get("mae_ratio") is not None:
+            lines.append(f"Phase 2, {camp}: the shipped reader, on the same crowns, reads {shipped['mae_ratio']:.2f}× "
+                         f"the flow baseline's MAE; it is {_verdict(shipped)} it (paired {iv(shipped)} km/h).")
     if len(p2) == 2 and all(_by_row(r)[MAIN_ROW].get("n") for r in p2.values()):
         fixed, moving = (_by_row(r)[MAIN_ROW]["mae_kmh"]["value"] for r in p2.values())
         lines.append(f"Phase 2: the vehicle's fused MAE is {moving / fixed:.1f}× the fixed camera's on the same wind.")

@@ -260,6 +260,7 @@ def _phase2_models(ctx: BenchContext) -> dict[str, Any]:
               for k, s in PHASE2_MODELS.items()}
     base = FlowBaseline.from_dict(json.loads((ctx.stage("baseline-flow") / "flow_baseline.json").read_text()))
     flow = models["flow"]
+    models["shipped"] = open_motion_model(ctx.cfg.phase2.reader, threads=threads)
     models["flowbase"] = MotionModel(FlowBaselineBackend(base, norm=flow.norm, header=flow.net.header),
                                      flow.norm, flow.spec)
     return models

@@ -96,7 +96,8 @@ def _fused(trees: pd.DataFrame, column: str) -> pd.DataFrame:
 
     out = []
     for (run, segment), g in trees.groupby(["run", "segment"], sort=False):
-        f = fuse(g[column].to_numpy(), g["confidence"].to_numpy(), method=g["fusion"].iloc[0])
+        errors = g["expected_error_kmh"].to_numpy() if "expected_error_kmh" in g else None
+        f = fuse(g[column].to_numpy(), g["confidence"].to_numpy(), method=g["fusion"].iloc[0], error_kmh=errors)
         out.append({"run": run, "segment": segment, "day": g["day"].iloc[0], "wind_kmh": f.wind_kmh,
                     "station_kmh": g["station_kmh"].iloc[0]})
     return pd.DataFrame(out)

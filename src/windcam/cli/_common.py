@@ -68,6 +68,7 @@ SETTING_FLAGS = {
     "images_dir": "--images",
     "crowns": "--crowns",
     "retry_forever": "--retry-forever",
+    "fusion": "--fusion",
 }
 
 

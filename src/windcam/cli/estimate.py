@@ -33,7 +33,7 @@ def estimate(
                                                                ".onnx file.")] = (
         "default"),
     detector_backend: Annotated[str, typer.Option("--detector-backend", help="auto | yolo | onnx.")] = "auto",
-    fusion: Annotated[Optional[str], typer.Option("--fusion", help="weighted | mean | max.")] = None,
+    fusion: Annotated[Optional[str], typer.Option("--fusion", help="weighted | expected | mean | max.")] = None,
     c_min: Annotated[Optional[float], typer.Option("--c-min", help="Drop trees below this mean confidence.")] = None,
     camera: Annotated[Optional[str], typer.Option("--camera", help="auto | fixed | moving.")] = None,
     start_utc: Annotated[Optional[str], typer.Option("--start-utc", help="Start of the (single) video, "

@@ -28,7 +28,7 @@ def watch(
                                                                    "(estimate.crowns.window_s).")
                       ] = None,
     c_min: Annotated[Optional[float], typer.Option("--c-min", help="Drop trees below this mean confidence.")] = None,
-    fusion: Annotated[Optional[str], typer.Option("--fusion", help="weighted | mean | max.")] = None,
+    fusion: Annotated[Optional[str], typer.Option("--fusion", help="weighted | expected | mean | max.")] = None,
     camera: Annotated[Optional[str], typer.Option("--camera", help="auto | fixed | moving.")] = None,
     start_utc: Annotated[Optional[str], typer.Option("--start-utc", help="UTC instant of the stream's first frame "
                                                                           "(default: the arrival clock, or a dated "

@@ -61,6 +61,11 @@ class ClipSpec(StageConfig):
         """Label time relative to the clip start, s (``clip_s / 2``; 1.35 s by default)."""
         return self.clip_s / 2.0
 
+    @property
+    def sample_hz(self) -> float:
+        """Rate of the sampled frames, frames/s (``n_frames / clip_s``; 7.4 by default)."""
+        return self.n_frames / self.clip_s
+
     def sample_offsets_s(self) -> np.ndarray:
         """Sampling instants relative to the clip start.
 

@@ -65,8 +65,11 @@ class EstimateConfig(StageConfig):
                     "below it are refused, detected crowns below it are read but left out of the fusion "
                     "(trees.csv: small). Measured on the simulator: below it the per-tree error is at least "
                     "twice that of large crowns (docs/results.md, benchmarks/estimate/crown_size.py).")
-    fusion: Literal["weighted", "mean", "max"] = Field("weighted", description="How trees are fused: "
-                                                       "confidence-weighted mean, mean, or maximum.")
+    fusion: Literal["weighted", "expected", "mean", "max"] = Field(
+        "weighted", description="How trees are fused: weighted: the seed's confidence-weighted mean; expected: each "
+                                "reading weighed by its expected error (a reader that models it, as the shipped "
+                                "default does); mean; max. With the default reader the interval is its calibrated "
+                                "one whatever the fusion (but max).")
     camera: Literal["auto", "fixed", "moving"] = Field(
         "auto", description="fixed: one crop window per tree and segment; moving: a polynomial fit of the box "
                             "over the segment follows a vehicle's apparent motion; auto: moving when a tree's "

@@ -14,7 +14,7 @@ from windcam.evaluate.report import CSS, embed_png, interval_table
 from windcam.io import pyplot, save_figure_atomic
 from windcam.text import plural
 
-__all__ = ["draw_crown_map", "plot_series", "render_estimate_report"]
+__all__ = ["draw_crown_map", "interval_label", "plot_series", "render_estimate_report"]
 
 
 def draw_crown_map(frame_bgr: np.ndarray, crowns: list[dict], path: Path, *, c_min: float = 0.0,
@@ -87,7 +87,40 @@ def draw_crown_image(frame_bgr: np.ndarray, crowns: list[dict], *, c_min: float 
     return png.tobytes()
 
 
-def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, title: str) -> Path:
+def interval_label(meta: dict[str, Any]) -> str:
+    """What a segment's interval is, in a few words: the reader's calibrated interval, or
+    the trees' spread (``meta["interval"]``: the reader's calibration, None without one).
+
+    Parameters
+    ----------
+    meta : dict
+        ``segments.json``'s ``meta``.
+
+    Returns
+    -------
+    str
+    """
+    cal = meta.get("interval")
+    if cal and meta.get("interval_calibrated"):
+        return f"{cal['level']:.0%} interval (expected error, calibrated)"
+    return "spread of the trees (not calibrated)"
+
+
+def _interval_line(meta: dict[str, Any]) -> str:
+    cal = meta.get("interval")
+    if cal and meta.get("interval_calibrated"):
+        cover = f", where it contained the station in {cal['coverage']:.0%}" if cal.get("coverage") is not None else ""
+        return (f"<p><b>Intervals:</b> each segment's {cal['level']:.0%} interval is its fused reading ± "
+                f"{cal['q']:.2f} × its expected error, calibrated (split-conformal) on "
+                f"{cal.get('segments', '?')} segments of simulated days nobody trained on{cover}; on footage "
+                "unlike those days it is a guide, not a guarantee.</p>")
+    return ("<p><b>Intervals:</b> the spread of the trees (their weighted mean ± t · s / √n): how much the trees "
+            "disagree, not the error they share. It is not a calibrated interval (the shipped default reader's "
+            "is).</p>")
+
+
+def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, title: str,
+                interval: str = "spread of the trees (not calibrated)") -> Path:
     """The fused series with its interval, each tree's estimate, and the station if present.
 
     Parameters
@@ -101,6 +134,8 @@ def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, titl
         The PNG to write.
     title : str
         The plot's title.
+    interval : str, optional
+        What the shaded interval is (:func:`interval_label`).
 
     Returns
     -------
@@ -112,7 +147,7 @@ def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, titl
     t = segments["t_start_s"].to_numpy() + segments["clip_s"].to_numpy() / 2
     ok = np.isfinite(segments["wind_kmh"].to_numpy())
     ax.fill_between(t, segments["lo_kmh"], segments["hi_kmh"], color="tab:green", alpha=0.2, lw=0,
-                    label="95 % interval (tree spread)")
+                    label=interval)
     ax.plot(t[ok], segments["wind_kmh"].to_numpy()[ok], "o-", color="tab:green", ms=7 if ok.sum() < 30 else 3,
             lw=1.2, label="fused", zorder=4)
     if len(trees):
@@ -181,7 +216,8 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
             f"{meta['clip_s']} s ({meta['n_frames']} sampled frames each), {have} with an estimate. Model "
             f"<code>{html.escape(meta['model'])}</code>, detector <code>{html.escape(meta['detector'])}</code>, "
             f"fusion <b>{html.escape(meta['fusion'])}</b>, c_min {meta['c_min']}, tracks kept when seen in "
-            f"{meta['keep_share']:.0%} of a segment.</p>" + _crowns_line(meta) + _calibration_line(meta))
+            f"{meta['keep_share']:.0%} of a segment.</p>" + _crowns_line(meta) + _calibration_line(meta)
+            + _interval_line(meta))
     w = segments["wind_kmh"].to_numpy()
     fin = w[np.isfinite(w)]
     summary = ("<table><tr><th>segments</th><th>with an estimate</th><th>mean wind, km/h</th>"
@@ -210,10 +246,8 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
                  "the fixed camera's error, docs/results.md); treat these estimates as unvalidated.</p>")
     if meta.get("segments_above_lower_bound"):
         body += (f'<p class="warn"><b>Strong wind:</b> {meta["segments_above_lower_bound"]} segment(s) read above '
-                 f'{meta["lower_bound_kmh"]:.0f} km/h. The shipped motion model was trained on winds up to about '
-                 "60 km/h and reads a storm at about 45 km/h whatever its strength (on simulated storms of "
-                 "45–100 km/h: 30–55), so these readings are a lower bound: the wind was at least this "
-                 "strong, perhaps far stronger.</p>")
+                 f'{meta["lower_bound_kmh"]:.0f} km/h. ' + _bound_why(meta) + " These readings are a lower bound: "
+                 "the wind was at least this strong, perhaps far stronger.</p>")
     if metrics is not None:
         body += (f"<h2>Against the station</h2><p>{plural(metrics['segments'], 'segment')} with a station label; "
                  f"intervals: bootstrap over {html.escape(metrics['resampling'])}.</p>"
@@ -223,6 +257,15 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>windcam estimate</title>"
             f"<style>{CSS}</style></head><body>{head}{body}{note}"
             + "".join(embed_png(f) for f in figures) + "</body></html>\n")
+
+
+def _bound_why(meta: dict[str, Any]) -> str:
+    """Why the readings above the lower bound are one: what the model was trained on."""
+    if meta.get("trained_to_kmh") is not None:
+        return (f"The motion model was trained on winds up to {meta['trained_to_kmh']:.0f} km/h and cannot read "
+                "beyond what it saw.")
+    return ("The shipped motion model was trained on winds up to about 60 km/h and reads a storm at about 45 km/h "
+            "whatever its strength (on simulated storms of 45–100 km/h: 30–55).")
 
 
 def _crowns_line(meta: dict[str, Any]) -> str:

@@ -22,20 +22,21 @@ import numpy as np
 from windcam.clips.spec import ClipSpec
 from windcam.detect.boxes import int_xyxy
 from windcam.detect.detections import Detections
-from windcam.errors import CheckpointError
+from windcam.errors import CheckpointError, ConfigError
 from windcam.estimate.config import EstimateConfig
-from windcam.estimate.fusion import Fused, crown_size_px, fuse, fused_trees, unfused_reason
+from windcam.estimate.fusion import NO_EXPECTED, Fused, crown_size_px, fuse, fused_trees, modelled, unfused_reason
 from windcam.estimate.segments import Segment, TreeTrack, kept_tracks, segment_spec
 from windcam.estimate.windows import centre_in_view, window_path
 from windcam.features.quality import occluder_share
 from windcam.features.transform import padded_boxes, preprocess, warp_crop
 from windcam.models.backend import wind_kmh
-from windcam.models.inputs import Norm, input_tensor
+from windcam.models.inputs import IDENTITY, Norm, reader_input
 
 logger = logging.getLogger(__name__)
 
 __all__ = ["MotionModel", "SegmentEstimate", "StageTimer", "TreeEstimate", "detect_segment", "estimate_segment",
-           "estimate_tracks", "open_motion_model", "readable_tracks", "tree_crops", "tree_frames", "tree_input"]
+           "check_fusion", "estimate_tracks", "open_motion_model", "readable_tracks", "tree_crops",
+           "tree_frames", "tree_input"]
 
 
 @dataclass(frozen=True)
@@ -95,7 +96,15 @@ class MotionModel:
         -------
         MotionModel
         """
-        return cls(net, Norm.from_dict(net.header["norm"]), segment_spec(ClipSpec(**net.header["clip"])), path)
+        norm = Norm.from_dict(net.header["norm"]) if net.header.get("norm") else IDENTITY
+        return cls(net, norm, segment_spec(ClipSpec(**net.header["clip"])), path)
+
+    @property
+    def interval_q(self) -> float | None:
+        """The calibrated multiple of a segment's expected error that is its interval's
+        half-width (:func:`windcam.estimate.fusion.fuse`; None: not calibrated)."""
+        q = (getattr(self.net, "header", {}).get("interval") or {}).get("q")
+        return None if q is None else float(q)
 
     def check_twin(self, moving: MotionModel) -> None:
         """Check that a moving-camera twin cuts the segments this model cuts (its crop and
@@ -164,6 +173,7 @@ class TreeEstimate:
     occluder_share: float = 0.0  # the largest share of its window a passer-by covered (features.quality)
     clipped: bool = False  # the model's output was below 0 km/h and is read as 0
     small: bool = False  # its crown is smaller than min_crown_px (read, left out of the fusion)
+    expected_error_kmh: float = float("nan")  # the reader's expected error of this reading (NaN: not modelled)
 
 
 @dataclass(frozen=True)
@@ -332,9 +342,10 @@ def tree_crops(seg: Segment, track: TreeTrack, *, spec: ClipSpec, camera: str,
     return frames, windows, occluder_share(frames if frames.ndim == 3 else frames[..., 0])
 
 
-def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, camera: str,
-               order: int, timer: StageTimer | None = None) -> tuple[np.ndarray, np.ndarray, float]:
-    """The motion model's input for one tree, from :func:`tree_crops`.
+def tree_input(seg: Segment, track: TreeTrack, *, model: MotionModel, camera: str, order: int,
+               timer: StageTimer | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+    """What ``model`` reads of one tree (:func:`windcam.models.inputs.reader_input` of its
+    :func:`tree_crops`).
 
     Parameters
     ----------
@@ -342,10 +353,8 @@ def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, ca
         The segment.
     track : TreeTrack
         The crown.
-    spec : ClipSpec
-        The model's crop margin and output size S.
-    norm : Norm
-        The model's normalisation (and flow channel).
+    model : MotionModel
+        The reader: its crop margin, output size S, normalisation and input.
     camera : {"fixed", "moving"}
         How the window follows the crown.
     order : int
@@ -355,16 +364,20 @@ def tree_input(seg: Segment, track: TreeTrack, *, spec: ClipSpec, norm: Norm, ca
 
     Returns
     -------
-    input : ndarray, shape (C, S, S), float32
-        z-scored frames, the flow channel last where the model has one.
+    input : ndarray, shape (C, S, S) float32 or (F,) float64
+        z-scored frames, the flow channel last where the model has one; a statistics
+        reader's statistics.
     windows : ndarray, shape (n, 4), int
     occluder_share : float
     """
     timer = timer or StageTimer()
     with timer("crop"):
-        frames, windows, occ = tree_crops(seg, track, spec=spec, camera=camera, order=order)
-    with timer("flow"):  # the flow channel and the z-score, exactly as in training
-        return input_tensor(frames, norm), windows, occ
+        frames, windows, occ = tree_crops(seg, track, spec=model.spec, camera=camera, order=order)
+    box_wh = np.median(track.xyxy[:, 2:] - track.xyxy[:, :2], axis=0)
+    with timer("flow"):  # the flow channel and the z-score (or the motion statistics), exactly as in training
+        x = reader_input(frames, header=getattr(model.net, "header", {}), norm=model.norm,
+                         crown_wh_px=(float(box_wh[0]), float(box_wh[1])), sample_hz=model.spec.sample_hz)
+    return x, windows, occ
 
 
 def estimate_segment(seg: Segment, dets: list[Detections], model: Any, *, spec: ClipSpec, norm: Norm,
@@ -482,12 +495,13 @@ def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: 
     inputs, windows, shares = [], {}, []
     for t, cam, by_twin in zip(tracks, cams, twin, strict=True):
         reader = readers[int(by_twin)]
-        x, windows[t.track_id], occ = tree_input(seg, t, spec=reader.spec, norm=reader.norm, camera=cam,
-                                                 order=cfg.fit_order, timer=timer)
+        x, windows[t.track_id], occ = tree_input(seg, t, model=reader, camera=cam, order=cfg.fit_order,
+                                                 timer=timer)
         inputs.append(x)
         shares.append(occ)
     with timer("cnn"):
         raw = _read(readers, twin, inputs, batch=cfg.batch)
+        errors = _expected_errors(readers, twin, inputs, raw)
     clipped = raw < 0  # a model's output below 0 reads as calm (models.backend.wind_kmh), and is counted
     winds = wind_kmh(raw)
     if calibration is not None:  # the site's map, on the trees the main model read
@@ -498,14 +512,45 @@ def estimate_tracks(seg: Segment, tracks: list[TreeTrack], model: Any, *, spec: 
     used = fused_trees(conf, occluded | small, c_min=cfg.c_min)
     trees = [TreeEstimate(t.track_id, int_xyxy(np.median(windows[t.track_id], axis=0)),
                           round(float(c), 4), round(float(v), 3), bool(u), cam, len(t.frames), bool(o),
-                          round(float(s), 4), bool(k), bool(sm))
-             for t, c, v, u, cam, o, s, k, sm in zip(tracks, conf, winds, used, cams, occluded, shares, clipped,
-                                                     small, strict=True)]
+                          round(float(s), 4), bool(k), bool(sm), round(float(e), 3))
+             for t, c, v, u, cam, o, s, k, sm, e in zip(tracks, conf, winds, used, cams, occluded, shares, clipped,
+                                                        small, errors, strict=True)]
     if not used.any():
         why = unfused_reason(conf < cfg.c_min, occluded, small, cfg=cfg, max_occlusion=max_occlusion)
         return SegmentEstimate(seg.index, seg.start_s, end, EMPTY, trees, windows=windows, reason=why)
-    fused = fuse(winds[used], conf[used], method=cfg.fusion)
+    method = "weighted" if cfg.fusion == "expected" and not modelled(errors[used]) else cfg.fusion  # a twin's trees
+    fused = fuse(winds[used], conf[used], method=method, error_kmh=errors[used], interval_q=main.interval_q)
     return SegmentEstimate(seg.index, seg.start_s, end, fused, trees, windows=windows)
+
+
+def check_fusion(cfg: EstimateConfig, model: MotionModel) -> None:
+    """Refuse, before anything is read, a fusion the reader cannot give.
+
+    Parameters
+    ----------
+    cfg : EstimateConfig
+        The estimate's settings (``fusion``).
+    model : MotionModel
+        The reader.
+
+    Raises
+    ------
+    ConfigError
+        ``expected`` asked of a reader that does not model its error.
+    """
+    if cfg.fusion == "expected" and not hasattr(model.net, "expected_error_kmh"):
+        raise ConfigError(f"{model.path}: {NO_EXPECTED}", settings=("fusion",))
+
+
+def _expected_errors(readers: tuple[MotionModel, MotionModel], twin: np.ndarray, inputs: list[np.ndarray],
+                     raw: np.ndarray) -> np.ndarray:
+    """Each reading's expected error, km/h, by the reader that read it (NaN where it does not model it)."""
+    out = np.full(len(inputs), np.nan)
+    for reader, mask in zip(readers, (~twin, twin), strict=True):
+        idx = np.flatnonzero(mask)
+        if len(idx) and hasattr(reader.net, "expected_error_kmh"):
+            out[idx] = reader.net.expected_error_kmh(np.stack([inputs[j] for j in idx]), raw[idx])
+    return out
 
 
 def _read(readers: tuple[MotionModel, MotionModel], twin: np.ndarray, inputs: list[np.ndarray], *,

@@ -21,7 +21,7 @@ from windcam.errors import VideoError
 from windcam.estimate.config import EstimateConfig
 from windcam.estimate.pipeline import Crowns, iter_estimates, open_crowns, open_estimate_detector, uses_crown_map
 from windcam.estimate.preview import PreviewWriter
-from windcam.estimate.run import MotionModel, SegmentEstimate, StageTimer, open_motion_model
+from windcam.estimate.run import MotionModel, SegmentEstimate, StageTimer, check_fusion, open_motion_model
 from windcam.io import json_safe, owned_folder, write_json_atomic, write_text_atomic
 from windcam.progress import Progress, ProgressUpdate
 from windcam.timeutil import iso_utc, iso_utc_array
@@ -52,6 +52,11 @@ class EstimateResult:
     metrics: dict | None = None
 
 
+#: trees.csv's columns, in order (:func:`_rows` writes them).
+TREE_COLUMNS = ("segment", "t_start_utc", "track_id", "x1", "y1", "x2", "y2", "confidence", "wind_kmh", "used",
+                "camera", "frames_seen", "occluded", "occluder_share", "clipped", "small", "expected_error_kmh")
+
+
 def _rows(est: SegmentEstimate, start, first_pts_s: float) -> tuple[dict, list[dict]]:
     """segments.csv's and trees.csv's rows of one segment; times count from the first frame."""
     a, b = est.start_s - first_pts_s, est.end_s - first_pts_s
@@ -65,7 +70,7 @@ def _rows(est: SegmentEstimate, start, first_pts_s: float) -> tuple[dict, list[d
               "y1": t.window_xyxy[1], "x2": t.window_xyxy[2], "y2": t.window_xyxy[3], "confidence": t.confidence,
               "wind_kmh": t.wind_kmh, "used": t.used, "camera": t.camera, "frames_seen": t.frames_seen,
               "occluded": t.occluded, "occluder_share": t.occluder_share, "clipped": t.clipped,
-              "small": t.small}
+              "small": t.small, "expected_error_kmh": t.expected_error_kmh}
              for t in est.trees]
     return seg, trees
 
@@ -142,6 +147,7 @@ def estimate_video(video: str | Path, out: str | Path, *, model: str | Path = "d
     video, out = Path(video), check_out_folder(out)
     info = probe(video)
     main = open_motion_model(model, threads=cfg.threads, backend=backend)
+    check_fusion(cfg, main)
     moving = open_motion_model(moving_model, threads=cfg.threads, backend=backend) if moving_model else None
     if calibration is not None:
         from windcam.calibrate import load_calibration
@@ -187,9 +193,7 @@ def _estimate_into(out: Path, video: Path, *, main: MotionModel, moving: MotionM
                                                       frame_wh=(info.width, info.height), timer=timer,
                                                       progress=progress)
     segments = pd.DataFrame(seg_rows)
-    trees = pd.DataFrame(tree_rows, columns=["segment", "t_start_utc", "track_id", "x1", "y1", "x2", "y2",
-                                             "confidence", "wind_kmh", "used", "camera", "frames_seen",
-                                             "occluded", "occluder_share", "clipped", "small"])
+    trees = pd.DataFrame(tree_rows, columns=list(TREE_COLUMNS))
     metrics = None
     columns = ["t_start_utc", "t_end_utc", "wind_kmh", "lo_kmh", "hi_kmh", "n_trees", "reason"]
     if start is None:  # no UTC times: the seconds from the first frame place each segment
@@ -225,7 +229,7 @@ def _read_segments(video: Path, out: Path, *, main: MotionModel, moving: MotionM
     spec = main.spec
     writer = None
     if annotate:
-        writer = PreviewWriter(out / "annotated.mp4", frame_wh=frame_wh, fps=spec.n_frames / spec.clip_s,
+        writer = PreviewWriter(out / "annotated.mp4", frame_wh=frame_wh, fps=spec.sample_hz,
                                threads=cfg.threads)
     seg_rows: list[dict] = []
     tree_rows: list[dict] = []
@@ -304,19 +308,22 @@ def _meta(video: Path, main: MotionModel, moving: MotionModel | None, detector: 
                                     "path": cal.info.get("path"), "kind": cal.kind},
             "moving_model": moving_path and str(moving_path),
             "detector": str(detector), "fusion": cfg.fusion,
+            "interval_calibrated": main.interval_q is not None and cfg.fusion != "max",
+            "interval": main.net.header.get("interval"),
             "c_min": cfg.c_min, "keep_share": cfg.keep_share, "clip_s": spec.clip_s, "n_frames": spec.n_frames,
             "crowns_route": crown_doc["route"], "crowns": len(crown_doc["crowns"]),
             "crown_min_share": cfg.crowns.min_share, "crown_window_s": cfg.crowns.window_s,
             "moving_share": moving_share(trees),
             "clipped_trees": int((trees["clipped"] & trees["used"]).sum()) if len(trees) else 0,
-            "shipped_model": is_shipped(main.path), "lower_bound_kmh": lower_bound_kmh(main.path),
+            "shipped_model": is_shipped(main.path), "lower_bound_kmh": lower_bound_kmh(main.path, main.net.header),
+            "trained_to_kmh": main.net.header.get("label_max_kmh"),
             "start_utc": iso_utc(start) if start is not None else None}
     bound = meta["lower_bound_kmh"]
     wind = segments["wind_kmh"].to_numpy(float) if len(segments) else np.zeros(0)
     meta["segments_above_lower_bound"] = int(np.sum(wind > bound)) if bound is not None else 0
     if meta["segments_above_lower_bound"]:
-        logger.warning("%s: %d segment(s) read above %.0f km/h; the shipped motion model reads a storm at about "
-                       "45 km/h whatever its strength, so read these as 'at least' (docs/notes/storms.md)", video,
+        logger.warning("%s: %d segment(s) read above %.0f km/h, the strongest wind its motion model can read "
+                       "(docs/notes/storms.md), so read these as 'at least'", video,
                        meta["segments_above_lower_bound"], bound)
     if meta["moving_share"] > 0 and meta["shipped_model"] and moving_path is None:
         logger.warning("%s: %.0f%% of the trees read were seen from a moving camera; the shipped motion model "
@@ -434,11 +441,11 @@ def _with_station(segments: pd.DataFrame, series: WindSeries, start: pd.Timestam
 
 def _report(out: Path, meta: dict, segments: pd.DataFrame, trees: pd.DataFrame, metrics: dict | None,
             crown_doc: dict, frame: np.ndarray | None) -> None:
-    from windcam.estimate.report import draw_crown_map, plot_series, render_estimate_report
+    from windcam.estimate.report import draw_crown_map, interval_label, plot_series, render_estimate_report
     from windcam.evaluate.plots import plot_scatter
 
     figures = [plot_series(segments.assign(clip_s=meta["clip_s"]), trees, out / "series.png",
-                           title=f"{Path(meta['video']).name}: fused wind per segment")]
+                           title=f"{Path(meta['video']).name}: fused wind per segment", interval=interval_label(meta))]
     if frame is not None and crown_doc["crowns"]:
         figures.insert(0, draw_crown_map(frame, crown_doc["crowns"], out / "crowns.png",
                                                   c_min=meta["c_min"]))

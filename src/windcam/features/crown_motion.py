@@ -14,7 +14,9 @@ pixels or on the frame rate: displacements are shares of the crop's side, per se
   crown's motion persists from one frame pair to the next, the flow of sensor noise and
   compression on a still view does not;
 - **frame differences** against the spatial gradient (a normal-flow speed);
-- **view**: sharpness, the noise level of the frames and the crown's size in px.
+- **view**: sharpness, the noise level of the frames, the crown's size in px and its box's
+  aspect (height over width: a conifer's crown is narrow, a broadleaf's round, and at one wind
+  they sway differently).
 
 Every intensity is taken over the crop's contrast (its luma standard deviation), so a clip
 at another brightness or contrast gives the same statistics.
@@ -39,7 +41,7 @@ FEATURE_NAMES = (
     "flutter_p50", "flutter_p90",
     "coherence", "coherence_weighted",
     "diff_over_contrast", "diff_over_gradient", "gradient_over_contrast",
-    "sharpness", "noise_over_contrast", "log_crown_px",
+    "sharpness", "noise_over_contrast", "log_crown_px", "log_aspect",
 )
 
 
@@ -58,17 +60,17 @@ def _distinct(crops: np.ndarray) -> np.ndarray:
     return crops[keep] if len(keep) >= 2 else crops[:2]
 
 
-def crown_motion_features(crops: np.ndarray, *, crown_px: float, fps: float) -> np.ndarray:
+def crown_motion_features(crops: np.ndarray, *, crown_wh_px: tuple[float, float], fps: float) -> np.ndarray:
     """The motion statistics of one crown's clip (:data:`FEATURE_NAMES`).
 
     Parameters
     ----------
     crops : ndarray, shape (n, S, S), uint8
         The crown's luma crops over one segment, n ≥ 2 (any square size S).
-    crown_px : float
-        The crown's size in the frame, px (the smaller side of its box).
+    crown_wh_px : tuple of 2 float
+        The width and height of the crown's box in the frame, px.
     fps : float
-        The rate of the sampled frames, frames/s (a segment's n_frames / clip_s).
+        The rate of the sampled frames, frames/s (:attr:`~windcam.clips.spec.ClipSpec.sample_hz`).
 
     Returns
     -------
@@ -76,6 +78,7 @@ def crown_motion_features(crops: np.ndarray, *, crown_px: float, fps: float) -> 
         Displacements in shares of the crop's side per second; frequencies in Hz.
     """
     crops = np.asarray(crops)
+    w_px, h_px = (float(v) for v in crown_wh_px)
     if crops.ndim != 3 or len(crops) < 2:
         raise ValueError(f"crops must be (n >= 2, S, S) luma frames, got shape {crops.shape}")
     small = np.stack([cv2.resize(c, (WORK_PX, WORK_PX), interpolation=cv2.INTER_AREA) for c in crops])
@@ -121,5 +124,6 @@ def crown_motion_features(crops: np.ndarray, *, crown_px: float, fps: float) -> 
         np.percentile(residual, 50), np.percentile(residual, 90),
         coherence, coherence_w,
         float(diffs.mean()) / c, float(diffs.mean()) / max(gradient, 1e-6), gradient / c,
-        float(lap.var()) / c**2, noise / c, float(np.log(max(crown_px, 1.0))),
+        float(lap.var()) / c**2, noise / c, float(np.log(max(min(w_px, h_px), 1.0))),
+        float(np.log(max(h_px, 1.0) / max(w_px, 1.0))),
     ], np.float64)

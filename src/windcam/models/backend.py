@@ -148,12 +148,25 @@ def export_onnx(checkpoint: str | Path, out: str | Path | None = None, *, opset:
     return out
 
 
+def _is_gbm_file(path: Path) -> bool:
+    """Whether a safetensors file is a gradient-boosted reader (its header is read; nothing
+    else, and nothing at all of a missing or foreign file, which the backend then refuses)."""
+    from windcam.models.checkpoint import read_header
+    from windcam.models.gbm import is_gbm_header
+
+    try:
+        return is_gbm_header(read_header(path))
+    except CheckpointError:
+        return False
+
+
 def open_backend(path: str | Path, *, backend: str = "torch", threads: int | None = None,
                  device: str = "cpu") -> Backend:
     """An inference backend for a model file.
 
     ``backend="torch"``: a checkpoint; ``"onnx"``: its exported ``.onnx`` (the path may name
-    either; for a ``.safetensors`` path the ``.onnx`` beside it is used). Either takes a
+    either; for a ``.safetensors`` path the ``.onnx`` beside it is used). A gradient-boosted
+    reader (:mod:`windcam.models.gbm`) is read with numpy whatever ``backend`` says. Either takes a
     batch (N, C, H, W) float32 and returns the raw outputs, (N, classes) logits or (N,) km/h.
 
     Parameters
@@ -171,7 +184,8 @@ def open_backend(path: str | Path, *, backend: str = "torch", threads: int | Non
     Returns
     -------
     Backend
-        A :class:`TorchBackend` or an :class:`OnnxBackend`, with the model's ``header``.
+        A :class:`TorchBackend`, an :class:`OnnxBackend` or a
+        :class:`~windcam.models.gbm.GbmBackend`, with the model's ``header``.
 
     Raises
     ------
@@ -180,6 +194,10 @@ def open_backend(path: str | Path, *, backend: str = "torch", threads: int | Non
         windcam header.
     """
     path = Path(path)
+    if path.suffix == ".safetensors" and _is_gbm_file(path):  # trees, read with numpy on any backend
+        from windcam.models.gbm import GbmBackend
+
+        return GbmBackend(path)
     if backend == "onnx":
         onnx_path = path if path.suffix == ".onnx" else path.with_suffix(".onnx")
         return OnnxBackend(onnx_path, threads=threads)

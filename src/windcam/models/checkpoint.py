@@ -27,7 +27,7 @@ from windcam.errors import CheckpointError
 from windcam.io import atomic_path
 
 __all__ = ["FORMAT", "Checkpoint", "check_compatible", "header_digest", "load_checkpoint", "package_versions",
-           "save_checkpoint"]
+           "read_header", "save_checkpoint"]
 
 FORMAT = "windcam-checkpoint/1"
 _MAX_HEADER = 100 * 2**20
@@ -170,6 +170,49 @@ def _sniff(path: Path) -> None:
         raise CheckpointError(f"{path}: safetensors header length {n} does not fit the {size}-byte file")
 
 
+def read_header(path: str | Path) -> dict[str, Any]:
+    """A checkpoint's windcam header, without reading its tensors.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.safetensors`` file written by :func:`save_checkpoint`.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    CheckpointError
+        As :func:`load_checkpoint`.
+    """
+    return _open(Path(path), tensors=False)[0]
+
+
+def _open(path: Path, *, tensors: bool) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    from safetensors import SafetensorError, safe_open
+    from safetensors.numpy import load_file
+
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint {path} does not exist")
+    _sniff(path)
+    try:
+        with safe_open(str(path), framework="numpy") as f:
+            meta = f.metadata() or {}
+        arrays = load_file(str(path)) if tensors else {}
+    except (SafetensorError, OSError, ValueError) as exc:
+        raise CheckpointError(f"{path}: damaged safetensors file ({exc})") from None
+    try:
+        header = json.loads(meta["windcam"])
+    except (KeyError, json.JSONDecodeError):
+        raise CheckpointError(f"{path} is a safetensors file without a windcam header "
+                              "(expected metadata key 'windcam')") from None
+    if header.get("format") != FORMAT:
+        raise CheckpointError(f"{path}: checkpoint format {header.get('format')!r}, expected {FORMAT!r}")
+    return header, arrays
+
+
 def load_checkpoint(path: str | Path) -> Checkpoint:
     """Read a windcam checkpoint without unpickling anything.
 
@@ -189,28 +232,8 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
         The file is missing, a pickle/zip or other non-safetensors file, damaged, or has no
         windcam header.
     """
-    from safetensors import SafetensorError
-    from safetensors.numpy import load_file
-
     path = Path(path)
-    if not path.is_file():
-        raise CheckpointError(f"checkpoint {path} does not exist")
-    _sniff(path)
-    try:
-        from safetensors import safe_open
-
-        with safe_open(str(path), framework="numpy") as f:
-            meta = f.metadata() or {}
-        tensors = load_file(str(path))
-    except (SafetensorError, OSError, ValueError) as exc:
-        raise CheckpointError(f"{path}: damaged safetensors file ({exc})") from None
-    try:
-        header = json.loads(meta["windcam"])
-    except (KeyError, json.JSONDecodeError):
-        raise CheckpointError(f"{path} is a safetensors file without a windcam header "
-                              "(expected metadata key 'windcam')") from None
-    if header.get("format") != FORMAT:
-        raise CheckpointError(f"{path}: checkpoint format {header.get('format')!r}, expected {FORMAT!r}")
+    header, tensors = _open(path, tensors=True)
     return Checkpoint(path, header, tensors)
 
 

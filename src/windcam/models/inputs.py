@@ -3,8 +3,10 @@
 :class:`Norm` (the z-score a model was trained with, stored in its header), :func:`input_tensor`
 (the one place where a clip of uint8 frames becomes a model input, for training, evaluation,
 prediction and the estimate alike: z-scored frames and, for models that take it, the flow
-channel) and :func:`bin_centres_kmh` (the speed a classifier's class stands for). Training
-and inference both read it from here; it needs neither torch nor the training code.
+channel), :func:`reader_input` (what any reader reads of a crown's crops: that tensor, or the
+crown's motion statistics for a gradient-boosted reader) and :func:`bin_centres_kmh` (the
+speed a classifier's class stands for). Training and inference both read it from here; it
+needs neither torch nor the training code.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import numpy as np
 from windcam.clips import BINS_KMH
 from windcam.features.flow import FlowParams, flow_magnitude
 
-__all__ = ["Norm", "bin_centres_kmh", "input_tensor"]
+__all__ = ["IDENTITY", "Norm", "bin_centres_kmh", "input_tensor", "reader_input"]
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,46 @@ def input_tensor(frames: np.ndarray, norm: Norm, flow_map: np.ndarray | None = N
         flow_map = flow_magnitude(np.ascontiguousarray(frames), FlowParams(**(norm.flow_params or {})))
     f = (np.asarray(flow_map, np.float32) - np.float32(norm.flow_mean)) / np.float32(norm.flow_std)
     return np.concatenate([x, f[None]], axis=0)
+
+
+#: The normalisation of a reader that takes no z-scored frames (its header's ``norm`` is null).
+IDENTITY = Norm(0.0, 1.0)
+
+
+def reader_input(frames: np.ndarray, *, header: dict[str, Any], norm: Norm, crown_wh_px: tuple[float, float],
+                 sample_hz: float) -> np.ndarray:
+    """What the model with ``header`` reads of one crown's crops.
+
+    A reader of crown motion statistics (header ``input``:
+    :data:`~windcam.models.gbm.CROWN_MOTION`) gets
+    :func:`~windcam.features.crown_motion.crown_motion_features`; any other model the
+    z-scored tensor of :func:`input_tensor`.
+
+    Parameters
+    ----------
+    frames : ndarray, shape (T, S, S), uint8
+        The crown's sampled luma crops.
+    header : dict
+        The model's header.
+    norm : Norm
+        Its normalisation (unused by a statistics reader).
+    crown_wh_px : tuple of 2 float
+        The crown's box width and height in the frame, px.
+    sample_hz : float
+        The rate of the sampled frames, frames/s.
+
+    Returns
+    -------
+    ndarray, shape (F,) float64 or (C, S, S) float32
+        The statistics, or the tensor.
+    """
+    from windcam.models.gbm import CROWN_MOTION
+
+    if header.get("input") == CROWN_MOTION:
+        from windcam.features.crown_motion import crown_motion_features
+
+        return crown_motion_features(frames, crown_wh_px=crown_wh_px, fps=sample_hz)
+    return input_tensor(frames, norm)
 
 
 def bin_centres_kmh(bins: tuple[float, ...] = BINS_KMH) -> np.ndarray:

@@ -13,17 +13,18 @@ needed).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from windcam.errors import CheckpointError
 
-__all__ = ["MOTION_ASSETS", "SHIPPED_LOWER_BOUND_KMH", "SHIPPED_MOTION", "is_shipped", "lower_bound_kmh",
-           "resolve_motion_model"]
+__all__ = ["MOTION_ASSETS", "SHIPPED_LOWER_BOUND_KMH", "SHIPPED_MOTION", "SHIPPED_TREES", "is_shipped",
+           "lower_bound_kmh", "resolve_motion_model"]
 
 #: Folder of the shipped motion models.
 MOTION_ASSETS = Path(__file__).resolve().parent.parent / "assets" / "motion"
 #: Shipped name → file stem in :data:`MOTION_ASSETS`.
-SHIPPED_MOTION = {"default": "motion-cnn", "default-grey": "motion-cnn-grey", "default-moving": "motion-cnn-moving"}
+SHIPPED_MOTION = {"default": "motion-gbm", "default-cnn": "motion-cnn", "default-grey": "motion-cnn-grey",
+                  "default-moving": "motion-cnn-moving"}
 
 #: Above this reading, km/h, a shipped motion model's reading is a lower bound. They were
 #: trained on simulated days of 2-50 km/h mean wind (station labels up to 63 km/h); on
@@ -31,6 +32,9 @@ SHIPPED_MOTION = {"default": "motion-cnn", "default-grey": "motion-cnn-grey", "d
 #: wind, while on held-out ordinary days 6 % of its readings exceed 40, all of them of winds
 #: of 20-41 km/h (docs/notes/storms.md).
 SHIPPED_LOWER_BOUND_KMH = 40.0
+
+#: The shipped readers that are trees (one ``.safetensors`` file, no ONNX export).
+SHIPPED_TREES = frozenset({"motion-gbm"})
 
 ModelBackend = Literal["auto", "torch", "onnx"]
 
@@ -51,19 +55,26 @@ def is_shipped(path: str | Path | None) -> bool:
     return path is not None and Path(str(path)).resolve().parent == MOTION_ASSETS
 
 
-def lower_bound_kmh(path: str | Path | None) -> float | None:
-    """The reading above which the model at ``path`` reads a lower bound, km/h:
-    :data:`SHIPPED_LOWER_BOUND_KMH` for a shipped model, ``None`` (no claim) for your own.
+def lower_bound_kmh(path: str | Path | None, header: dict[str, Any] | None = None) -> float | None:
+    """The reading above which a motion model reads a lower bound, km/h.
+
+    A model whose header records the strongest wind it was trained on (``label_max_kmh``, as
+    a gradient-boosted reader's does) reads a lower bound above it; a shipped CNN above
+    :data:`SHIPPED_LOWER_BOUND_KMH`; your own CNN makes no claim.
 
     Parameters
     ----------
     path : str or Path or None
         A motion model file.
+    header : dict, optional
+        Its header.
 
     Returns
     -------
     float or None
     """
+    if header and header.get("label_max_kmh") is not None:
+        return float(header["label_max_kmh"])
     return SHIPPED_LOWER_BOUND_KMH if is_shipped(path) else None
 
 
@@ -84,7 +95,8 @@ def resolve_motion_model(spec: str | Path, backend: ModelBackend = "auto") -> tu
     Returns
     -------
     backend : str
-        ``"torch"`` or ``"onnx"``.
+        ``"torch"`` or ``"onnx"``; ``"numpy"`` for a shipped gradient-boosted reader
+        (:data:`SHIPPED_TREES`, read by :class:`~windcam.models.gbm.GbmBackend` on any backend).
     path : Path
         The shipped model's ``.safetensors`` or ``.onnx`` file; a path given is returned as
         it is, unchecked.
@@ -96,6 +108,11 @@ def resolve_motion_model(spec: str | Path, backend: ModelBackend = "auto") -> tu
         three.
     """
     text = str(spec)
+    if text in SHIPPED_MOTION and SHIPPED_MOTION[text] in SHIPPED_TREES:
+        path = (MOTION_ASSETS / SHIPPED_MOTION[text]).with_suffix(".safetensors")
+        if not path.is_file():
+            raise CheckpointError(f"the shipped motion model {path} is missing from this installation")
+        return "numpy", path
     if text in SHIPPED_MOTION:
         stem = MOTION_ASSETS / SHIPPED_MOTION[text]
         chosen = "torch" if backend == "torch" else "onnx"

@@ -310,6 +310,10 @@ def _parent(cfg: TrainConfig, base_dir: Path, task: str, norm: Norm, clip: ClipS
         raise CheckpointError(f"init checkpoint {path} does not exist", settings=("init",))
     ck = load_checkpoint(path)
     h = ck.header
+    if h.get("model") == "motion-gbm":
+        raise CheckpointError(f"init {name!r} ({path}) is a gradient-boosted reader, which windcam train does not "
+                              "fine-tune (it is refitted by benchmarks/motion/run_gbm.sh); start from the shipped "
+                              "CNN, default-cnn (init)", settings=("init",))
     problems = []
     if h.get("model") != cfg.model:
         problems.append(f"model {h.get('model')!r}, this run {cfg.model!r}")

@@ -254,7 +254,7 @@ def watch(source: str, out: str | Path, *, model: str | Path = "default", detect
     """
     from windcam.estimate.crowns import check_crowns, given_crowns
     from windcam.estimate.pipeline import LiveCrowns, open_estimate_detector, uses_crown_map
-    from windcam.estimate.run import open_motion_model
+    from windcam.estimate.run import check_fusion, open_motion_model
     from windcam.io import check_out_folder, folder_lock, write_json_atomic
     from windcam.models.shipped import lower_bound_kmh
     from windcam.video.names import start_or_none
@@ -267,6 +267,7 @@ def watch(source: str, out: str | Path, *, model: str | Path = "default", detect
     if crowns is not None:
         check_crowns(crowns)
     main = open_motion_model(model, threads=cfg.estimate.threads, backend=backend)
+    check_fusion(cfg.estimate, main)
     det = open_estimate_detector(detector, backend=detector_backend, cfg=cfg.estimate,
                                  surveying=crowns is None and uses_crown_map(cfg.estimate))
     opened = _probe(spec_src, cfg)
@@ -284,7 +285,7 @@ def watch(source: str, out: str | Path, *, model: str | Path = "default", detect
     with folder_lock(out, "watch"):
         meta = {"source": str(source), "kind": spec_src.kind, "model": str(main.path), "detector": str(detector),
                 "clip_s": main.spec.clip_s, "started_utc": iso_utc(pd.Timestamp.now(tz="UTC")), "clock": None,
-                "crowns_route": live.route, "lower_bound_kmh": lower_bound_kmh(main.path)}
+                "crowns_route": live.route, "lower_bound_kmh": lower_bound_kmh(main.path, main.net.header)}
         state = LiveState(history=max(1, int(cfg.history_h * 3600 / main.spec.clip_s)), meta=meta)
         if state_hook is not None:
             state_hook(state)
