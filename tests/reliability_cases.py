@@ -226,7 +226,7 @@ CASES: list[Case] = [
          "c_min = 2.0 is out of range; allowed range is [0, 1]", ("e",)),
     Case("estimate", "an unknown --fusion",
          lambda d: ["estimate", str(TREE), "--fusion", "median", "--out", "e"], 2,
-         "fusion = 'median': Input should be 'auto', 'expected', 'weighted', 'mean' or 'max'", ("e",)),
+         "fusion = 'median': Input should be 'weighted', 'expected', 'mean' or 'max'", ("e",)),
     Case("estimate", "--start-utc that is not a time",
          lambda d: ["estimate", str(TREE), "--start-utc", "yesterday-ish", "--out", "e"], 2,
          "start_utc 'yesterday-ish' is not an ISO-8601 time", ("e",)),

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from windcam.estimate.report import plot_series, render_estimate_report
+from windcam.estimate.report import interval_label, plot_series, render_estimate_report
 
 META = {"video": "v.mp4", "clip_s": 2.7, "n_frames": 20, "model": "m", "detector": "default", "fusion": "weighted",
         "c_min": 0.4, "keep_share": 0.75, "crowns_route": "given", "crowns": 1, "start_utc": "2024-06-01T12:00:00Z"}
@@ -63,3 +63,15 @@ def test_the_report_reads_as_sentences_and_counts_what_it_says():
     assert "No times" not in html
     one = render_estimate_report({**META, "start_utc": None}, _segments([5.0], [1]), [], None)
     assert "1 segment of 2.7 s" in one and "<b>No times:</b>" in one
+
+
+def test_the_interval_says_whether_it_is_calibrated_and_on_what():
+    seg = _segments([5.0, 9.0], [3, 2])
+    cal = {"level": 0.9, "q": 1.92, "segments": 128, "coverage": 0.914}
+    html = render_estimate_report({**META, "interval": cal, "interval_calibrated": True}, seg, [], None)
+    assert "90% interval is its fused reading ± 1.92 × its expected error" in html
+    assert "128 segments" in html and "contained the station in 91%" in html
+    spread = render_estimate_report({**META, "interval": None, "interval_calibrated": False}, seg, [], None)
+    assert "the spread of the trees" in spread and "not a calibrated interval" in spread
+    assert interval_label({"interval": cal, "interval_calibrated": True}) == "90% interval (expected error, calibrated)"
+    assert interval_label({"interval": cal, "interval_calibrated": False}).startswith("spread of the trees")

@@ -114,9 +114,9 @@ def _interval_line(meta: dict[str, Any]) -> str:
                 f"{cal['q']:.2f} × its expected error, calibrated (split-conformal) on "
                 f"{cal.get('segments', '?')} segments of simulated days nobody trained on{cover}; on footage "
                 "unlike those days it is a guide, not a guarantee.</p>")
-    return ("<p><b>Intervals:</b> the spread of the trees (their weighted mean ± t · s / √n): how much the trees "
-            "disagree, not the error they share. It is not a calibrated interval (the shipped default reader's "
-            "is).</p>")
+    return ("<p><b>Intervals:</b> the spread of the trees (their weighted mean ± t · s / √n; none with one tree): "
+            "how much the trees disagree, not the error they share. It is not a calibrated interval (the shipped "
+            "default reader's is).</p>")
 
 
 def plot_series(segments: pd.DataFrame, trees: pd.DataFrame, path: Path, *, title: str,
@@ -252,10 +252,8 @@ def render_estimate_report(meta: dict[str, Any], segments: pd.DataFrame, figures
         body += (f"<h2>Against the station</h2><p>{plural(metrics['segments'], 'segment')} with a station label; "
                  f"intervals: bootstrap over {html.escape(metrics['resampling'])}.</p>"
                  + _station_table(metrics["regression"], segments["station_wind_kmh"].to_numpy()))
-    note = ('<p class="note">The interval of a segment comes from the spread of its trees (weighted mean ± '
-            "t·s/√n_eff); with one tree there is none. It is not yet calibrated against stations.</p>")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>windcam estimate</title>"
-            f"<style>{CSS}</style></head><body>{head}{body}{note}"
+            f"<style>{CSS}</style></head><body>{head}{body}"
             + "".join(embed_png(f) for f in figures) + "</body></html>\n")
 
 
