@@ -17,9 +17,9 @@ def estimate(
     videos: Annotated[Optional[list[Path]], typer.Argument(help="Videos (UTC start in the name, or --start-utc); "
                                                               "none: the shipped example in examples/phase2 "
                                                               "with its station file.")] = None,
-    model: Annotated[str, typer.Option("--model", help="default (the shipped motion-cnn) | default-grey (its "
-                                                       "grey-only twin) | a regression checkpoint "
-                                                       "(.safetensors) or its .onnx.")] = "default",
+    model: Annotated[str, typer.Option(
+        "--model", help="default (the shipped reader, motion-gbm) | default-cnn (the seed's CNN) | default-grey "
+                        "(its grey-only twin) | a regression checkpoint (.safetensors) or its .onnx.")] = "default",
     moving_model: Annotated[Optional[str], typer.Option("--moving-model", help="A second regression model (a name "
                                                                               "or file as for --model; default-moving: "
                                                                               "the shipped one) that reads the trees "

@@ -18,8 +18,8 @@ def watch(
                                                "fragmented MP4), or a folder that receives video files.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder: segments.csv (appended, fsynced per row, "
                                                           "rotated daily), watch.json.")],
-    model: Annotated[str, typer.Option("--model", help="default | default-grey | a regression checkpoint or "
-                                                       ".onnx, as for estimate.")] = "default",
+    model: Annotated[str, typer.Option("--model", help="default | default-cnn | default-grey | a regression "
+                                                       "checkpoint or .onnx, as for estimate.")] = "default",
     detector: Annotated[str, typer.Option("--detector", help="default | yolo | onnx | vegetation | a .pt / .onnx "
                                                              "file, as for estimate.")] = "default",
     crowns: Annotated[Optional[str], typer.Option("--crowns", help="The crowns to read, as for estimate "
