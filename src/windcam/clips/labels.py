@@ -4,10 +4,25 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BINS_KMH", "bin_names", "class_ids"]
+__all__ = ["BINS_KMH", "bin_names", "class_ids", "n_classes"]
 
 #: Upper edges of the classification bins (Table 4.1): 0–5, 5–10, …, 30–35, ≥ 35 km/h.
 BINS_KMH = (5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0)
+
+
+def n_classes(bins: tuple[float, ...] = BINS_KMH) -> int:
+    """How many wind classes ``bins`` make: one per closed bin, plus the open top bin.
+
+    Parameters
+    ----------
+    bins : tuple of float, optional
+        Upper edges of the closed bins, km/h. Default :data:`BINS_KMH` (8 classes).
+
+    Returns
+    -------
+    int
+    """
+    return len(bins) + 1
 
 
 def class_ids(wind_kmh: np.ndarray, bins: tuple[float, ...] = BINS_KMH) -> np.ndarray:

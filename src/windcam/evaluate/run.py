@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from scipy.special import softmax
 
-from windcam.clips import bin_names, class_ids
+from windcam.clips import bin_names, class_ids, n_classes
 from windcam.evaluate.metrics import block_groups, classification_report, regression_report
 from windcam.io import write_json_atomic, write_text_atomic
 from windcam.models.backend import open_backend, wind_kmh
@@ -49,7 +49,7 @@ def _train_summary(root: Path, bins: tuple[float, ...], split: str) -> tuple[np.
         logger.warning("%s has no training clips: the baselines use the %s split's own class frequencies and mean "
                        "wind (an optimistic reference)", root, split)
     ids = class_ids(train, bins)
-    return np.bincount(ids, minlength=len(bins) + 1) / ids.size, float(train.mean()), source
+    return np.bincount(ids, minlength=n_classes(bins)) / ids.size, float(train.mean()), source
 
 
 def evaluate(checkpoint: str | Path, dataset: str | Path, out: str | Path, *, split: str = "test",
@@ -80,7 +80,7 @@ def evaluate(checkpoint: str | Path, dataset: str | Path, out: str | Path, *, sp
     names = bin_names(bins)
     if h["task"] == "classification":
         cls = raw.argmax(axis=1)
-        metrics = classification_report(ds.class_id, cls, groups, n_classes=len(bins) + 1, train_freq=freq,
+        metrics = classification_report(ds.class_id, cls, groups, n_classes=n_classes(bins), train_freq=freq,
                                          n_boot=n_boot, seed=seed)
         pred["class_id"], pred["pred_class_id"] = ds.class_id, cls
         prob = softmax(raw, axis=1)

@@ -35,10 +35,10 @@ class ModelEntry:
 
 
 def _phase1(**kw: Any) -> Any:
-    from windcam.clips.labels import BINS_KMH
+    from windcam.clips.labels import n_classes
     from windcam.models.cnn import Phase1CNN
 
-    kw.setdefault("n_classes", len(BINS_KMH) + 1)  # one class per bin edge, plus the open top bin
+    kw.setdefault("n_classes", n_classes())
     return Phase1CNN(**kw)
 
 
@@ -51,10 +51,10 @@ def _motion(**kw: Any) -> Any:
 def _registry() -> dict[str, ModelEntry]:
     """The entries; their input depth is the clip's frame count (:class:`~windcam.clips.spec.ClipSpec`)
     plus the flow channel where there is one, their classes the wind bins' (Table 4.1)."""
-    from windcam.clips.labels import BINS_KMH
+    from windcam.clips.labels import n_classes
     from windcam.clips.spec import ClipSpec
 
-    frames, classes = ClipSpec().n_frames, len(BINS_KMH) + 1
+    frames, classes = ClipSpec().n_frames, n_classes()
     return {
         "phase1-cnn": ModelEntry("phase1-cnn", _phase1, frames, ("classification", "regression"), False,
                                  f"Table 4.3: {frames} grey frames -> {classes} wind classes or km/h"),
@@ -153,9 +153,11 @@ def build_model(name: str, *, in_channels: int, task: str, bins_kmh: tuple[float
     torch.nn.Module
         The new model, untrained, in training mode.
     """
+    from windcam.clips.labels import n_classes
+
     kw: dict[str, Any] = {"in_channels": in_channels, "task": task}
     if "classification" in model_entry(name).tasks:
-        kw["n_classes"] = len(bins_kmh) + 1
+        kw["n_classes"] = n_classes(bins_kmh)
     return create_model(name, **kw)
 
 
