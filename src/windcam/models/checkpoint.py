@@ -40,12 +40,12 @@ def package_versions() -> dict[str, str]:
     -------
     dict of str to str
         ``windcam`` and ``python``, and each of torch, numpy, opencv-python-headless,
-        onnxruntime and safetensors that is installed.
+        onnxruntime, safetensors and scikit-learn that is installed.
     """
     import importlib.metadata as md
 
     out = {"windcam": __version__, "python": platform.python_version()}
-    for pkg in ("torch", "numpy", "opencv-python-headless", "onnxruntime", "safetensors"):
+    for pkg in ("torch", "numpy", "opencv-python-headless", "onnxruntime", "safetensors", "scikit-learn"):
         try:
             out[pkg] = md.version(pkg)
         except md.PackageNotFoundError:

@@ -16,6 +16,7 @@ the statistics for it, as it turns them into the CNN's tensor for the CNN.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +24,7 @@ import numpy as np
 
 from windcam.errors import CheckpointError
 from windcam.features.crown_motion import FEATURE_NAMES
+from windcam.models.inputs import CROWN_MOTION
 
 __all__ = ["CROWN_MOTION", "GBM_MODEL", "GbmBackend", "GbmReader", "MIN_EXPECTED_ERROR_KMH", "fit_gbm_reader",
            "gbm_arrays", "is_gbm_header", "out_of_fold", "predict_arrays", "prior_weights", "save_gbm_reader",
@@ -30,8 +32,6 @@ __all__ = ["CROWN_MOTION", "GBM_MODEL", "GbmBackend", "GbmReader", "MIN_EXPECTED
 
 #: The header's ``model`` of a gradient-boosted reader.
 GBM_MODEL = "motion-gbm"
-#: The header's ``input`` of a reader of crown motion statistics.
-CROWN_MOTION = "crown-motion"
 _FIELDS = ("feature", "threshold", "left", "right", "leaf", "value", "missing_left")
 
 
@@ -92,9 +92,13 @@ class GbmReader:
         ndarray, shape (N,), float64
             km/h, at least :data:`MIN_EXPECTED_ERROR_KMH`.
         """
-        err = {k[len("err."):]: v for k, v in self.arrays.items() if k.startswith("err.")}
         x = np.column_stack([np.asarray(x, np.float64), np.asarray(reading_kmh, np.float64).reshape(-1)])
-        return np.maximum(predict_arrays(err, x), MIN_EXPECTED_ERROR_KMH)
+        return np.maximum(predict_arrays(self._error_trees, x), MIN_EXPECTED_ERROR_KMH)
+
+    @cached_property
+    def _error_trees(self) -> dict[str, np.ndarray]:
+        """The expected error's trees (the arrays prefixed ``err.``), split out once."""
+        return {k[len("err."):]: v for k, v in self.arrays.items() if k.startswith("err.")}
 
 
 def gbm_arrays(estimator: Any) -> dict[str, np.ndarray]:
@@ -284,15 +288,9 @@ def fit_gbm_reader(x: np.ndarray, y_kmh: np.ndarray, *, groups: np.ndarray, clip
               "in_channels": len(FEATURE_NAMES), "clip": dict(clip), "norm": None, "uses_flow": False,
               "label_max_kmh": float(label_max_kmh), "iterations": int(gbm.n_iter_), "train_rows": int(len(x)),
               "out_of_fold_mae_kmh": round(float(np.mean(np.abs(oof - y_kmh))), 3),
-              "versions": {**package_versions(), "scikit-learn": _sklearn_version()}, **(info or {})}
+              "versions": package_versions(), **(info or {})}
     arrays = {**gbm_arrays(gbm), **{f"err.{k}": v for k, v in gbm_arrays(err).items()}}
     return GbmReader(header, arrays)
-
-
-def _sklearn_version() -> str:
-    import sklearn
-
-    return str(sklearn.__version__)
 
 
 def save_gbm_reader(path: str | Path, reader: GbmReader) -> Path:

@@ -17,9 +17,10 @@ from typing import Any
 import numpy as np
 
 from windcam.clips import BINS_KMH
+from windcam.features.crown_motion import crown_motion_features
 from windcam.features.flow import FlowParams, flow_magnitude
 
-__all__ = ["IDENTITY", "Norm", "bin_centres_kmh", "input_tensor", "reader_input"]
+__all__ = ["CROWN_MOTION", "IDENTITY", "Norm", "bin_centres_kmh", "input_tensor", "reader_input"]
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,8 @@ def input_tensor(frames: np.ndarray, norm: Norm, flow_map: np.ndarray | None = N
     return np.concatenate([x, f[None]], axis=0)
 
 
+#: The header's ``input`` of a reader of crown motion statistics (:mod:`windcam.models.gbm`).
+CROWN_MOTION = "crown-motion"
 #: The normalisation of a reader that takes no z-scored frames (its header's ``norm`` is null).
 IDENTITY = Norm(0.0, 1.0)
 
@@ -99,8 +102,7 @@ def reader_input(frames: np.ndarray, *, header: dict[str, Any], norm: Norm, crow
                  sample_hz: float) -> np.ndarray:
     """What the model with ``header`` reads of one crown's crops.
 
-    A reader of crown motion statistics (header ``input``:
-    :data:`~windcam.models.gbm.CROWN_MOTION`) gets
+    A reader of crown motion statistics (header ``input``: :data:`CROWN_MOTION`) gets
     :func:`~windcam.features.crown_motion.crown_motion_features`; any other model the
     z-scored tensor of :func:`input_tensor`.
 
@@ -122,11 +124,7 @@ def reader_input(frames: np.ndarray, *, header: dict[str, Any], norm: Norm, crow
     ndarray, shape (F,) float64 or (C, S, S) float32
         The statistics, or the tensor.
     """
-    from windcam.models.gbm import CROWN_MOTION
-
     if header.get("input") == CROWN_MOTION:
-        from windcam.features.crown_motion import crown_motion_features
-
         return crown_motion_features(frames, crown_wh_px=crown_wh_px, fps=sample_hz)
     return input_tensor(frames, norm)
 
